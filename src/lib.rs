@@ -1,0 +1,10 @@
+//! pbrt-rs: pbrt-v4 and its tool suite as one Rust library.
+//!
+//! Layers, lowest first (see ARCHITECTURE.md): `util`, `color`, `mesh`,
+//! `scene`, then the render objects (later issues), `tools`.
+
+pub mod color;
+pub mod mesh;
+pub mod scene;
+pub mod tools;
+pub mod util;

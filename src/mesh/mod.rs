@@ -1,0 +1,1 @@
+//! Mesh readers and writers (PLY now; OBJ, glTF, USD with issue 6).

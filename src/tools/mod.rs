@@ -1,0 +1,1 @@
+//! The logic of each binary, callable as a library.

@@ -1,0 +1,90 @@
+//! File helpers: the search-directory rule for relative paths (spec §2.8)
+//! and writes that never leave a truncated file over a good one.
+
+use std::fs;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+/// pbrt-v4's `ResolveFilename`: a relative `name` is joined to the search
+/// directory (the directory of the command-line scene file being read) if
+/// that path exists; otherwise it is used as given. Paths are never relative
+/// to the including file.
+pub fn resolve_filename(search_dir: Option<&Path>, name: &str) -> PathBuf {
+    let p = Path::new(name);
+    if name.is_empty() || p.is_absolute() {
+        return p.to_path_buf();
+    }
+    if let Some(dir) = search_dir {
+        let joined = dir.join(p);
+        if joined.exists() {
+            return joined;
+        }
+    }
+    p.to_path_buf()
+}
+
+/// The search directory for a command-line scene file: its parent folder
+/// (`.` for a bare file name).
+pub fn search_directory_for(file: &Path) -> PathBuf {
+    match file.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Writes `path` by writing a temporary file in the same folder and renaming
+/// it into place, so a failure never leaves a truncated file behind.
+pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{}.tmp{}", name, std::process::id()));
+    let result = (|| {
+        let file = fs::File::create(&tmp)?;
+        let mut w = io::BufWriter::new(file);
+        write(&mut w)?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_replaces_and_cleans_up() {
+        let dir = std::env::temp_dir().join(format!("pbrt-rs-file-test-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("out.txt");
+        fs::write(&target, b"good").unwrap();
+        let err = write_atomically(&target, |w| {
+            w.write_all(b"partial")?;
+            Err(io::Error::new(io::ErrorKind::Other, "boom"))
+        });
+        assert!(err.is_err());
+        assert_eq!(fs::read(&target).unwrap(), b"good");
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1, "temporary file left behind");
+        write_atomically(&target, |w| w.write_all(b"new")).unwrap();
+        assert_eq!(fs::read(&target).unwrap(), b"new");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn resolve_prefers_existing_joined_path() {
+        let dir = std::env::temp_dir().join(format!("pbrt-rs-resolve-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        fs::write(dir.join("a.txt"), b"x").unwrap();
+        assert_eq!(resolve_filename(Some(&dir), "a.txt"), dir.join("a.txt"));
+        assert_eq!(resolve_filename(Some(&dir), "missing.txt"), PathBuf::from("missing.txt"));
+        assert_eq!(resolve_filename(Some(&dir), "/abs/x"), PathBuf::from("/abs/x"));
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -1,0 +1,8 @@
+//! Utilities shared by every layer: error reporting, argument parsing in
+//! pbrt-v4's style, float printing, file helpers and transforms.
+
+pub mod args;
+pub mod error;
+pub mod file;
+pub mod float_fmt;
+pub mod transform;
