@@ -11,6 +11,7 @@
 pub mod builder;
 pub mod description;
 pub mod paramdict;
+pub mod options;
 pub mod parser;
 pub mod tokenizer;
 pub mod upgrade;
