@@ -1,1 +1,6 @@
-fn main() {}
+//! The `pbrt` binary: everything is in [`pbrt::tools::pbrt`].
+
+fn main() {
+    let args: Vec<String> = std::env::args_os().skip(1).map(|a| a.to_string_lossy().into_owned()).collect();
+    std::process::exit(pbrt::tools::pbrt::main(args));
+}

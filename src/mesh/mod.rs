@@ -1,1 +1,3 @@
 //! Mesh readers and writers (PLY now; OBJ, glTF, USD with issue 6).
+
+pub mod ply;

@@ -203,4 +203,17 @@ pub trait ParserTarget {
     /// Called by `parse_files` before each command-line file with the
     /// search directory it sets (spec §2.8: the last file's directory wins).
     fn set_search_directory(&mut self, _dir: Option<&std::path::Path>) {}
+    /// A non-fatal error found by the parser itself (pbrt-v4's `Error()`:
+    /// printed, and parsing goes on). Today only when formatting: a quoted
+    /// `bool` value that is neither "true" nor "false". A target with a
+    /// [`crate::util::error::Reporter`] should forward it there; the default
+    /// prints it to stderr as pbrt-v4 does.
+    fn parse_error(&mut self, loc: &FileLoc, message: &str) {
+        let d = crate::util::error::Diagnostic {
+            severity: crate::util::error::Severity::Error,
+            loc: Some(loc.clone()),
+            message: message.to_string(),
+        };
+        eprintln!("{}", d.colored());
+    }
 }

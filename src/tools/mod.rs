@@ -1,1 +1,3 @@
 //! The logic of each binary, callable as a library.
+
+pub mod pbrt;
