@@ -19,8 +19,10 @@ REPO = Path(__file__).resolve().parents[2]
 BIN_DIR = Path(os.environ.get("PBRT_RS_BIN", REPO / "target" / "release"))
 PBRT = BIN_DIR / "pbrt"
 
+# scripts/test sets PBRT_RS_BIN: there a missing binary is a failure, not a skip.
 pytestmark = pytest.mark.skipif(
-    not PBRT.exists(), reason=f"{PBRT} not built (run scripts/setup or cargo build --release)"
+    not PBRT.exists() and "PBRT_RS_BIN" not in os.environ,
+    reason=f"{PBRT} not built (run scripts/setup or cargo build --release)",
 )
 
 
