@@ -204,7 +204,7 @@ fn transform_directives_compose_on_the_right() {
         AttributeBegin Translate 9 9 9 Identity Shape "sphere" AttributeEnd
         "#,
     );
-    let t: Vec<&Transform> = d.shapes.iter().map(|s| &s.render_from_object).collect();
+    let t: Vec<&Transform> = d.shapes.iter().map(|s| &*s.render_from_object).collect();
     // Translate then scale: p -> 2p + (1,2,3).
     assert_maps(t[0], [1.0, 1.0, 1.0], [3.0, 4.0, 5.0]);
     // Rotate 90 about z: x -> y.
@@ -222,11 +222,60 @@ fn transform_directives_compose_on_the_right() {
     for s in &d.shapes {
         let p = Vec3::new(0.3, -1.2, 2.5);
         assert!(close(
-            s.object_from_render
+            s.object_from_render()
                 .apply_point(s.render_from_object.apply_point(p)),
             p
         ));
     }
+}
+
+#[test]
+fn equal_transforms_are_shared_and_compared_by_value() {
+    use std::sync::Arc;
+    let text = r#"
+        MakeNamedMedium "fog" "string type" "homogeneous"
+        Translate 1 2 3
+        MediumInterface "fog" ""
+        Shape "sphere"
+        AttributeBegin Translate 0 0 1 Shape "disk" AttributeEnd
+        Shape "cylinder"
+        LightSource "point"
+        LightSource "spot"
+        AttributeBegin Translate 0 0 1 Shape "disk" AttributeEnd
+        ObjectBegin "o" Shape "sphere" ObjectEnd
+        ObjectInstance "o"
+        ObjectInstance "o"
+        "#;
+    let d = world(text);
+    let s = &d.shapes;
+    assert_eq!(s.len(), 4);
+    // The same CTM (restored by AttributeEnd) gives one shared transform.
+    assert!(Arc::ptr_eq(&s[0].render_from_object, &s[2].render_from_object));
+    assert!(Arc::ptr_eq(&s[1].render_from_object, &s[3].render_from_object));
+    assert!(!Arc::ptr_eq(&s[0].render_from_object, &s[1].render_from_object));
+    assert_maps(&s[1].render_from_object, [0.0; 3], [1.0, 2.0, 4.0]);
+    // Instance-definition shapes share with world shapes of the same CTM.
+    let def = &d.instance_definitions["o"];
+    assert!(Arc::ptr_eq(&def.shapes[0].render_from_object, &s[0].render_from_object));
+    assert!(Arc::ptr_eq(&d.lights[0].render_from_light, &d.lights[1].render_from_light));
+    match (&d.instances[0].render_from_instance, &d.instances[1].render_from_instance) {
+        (InstanceTransform::Static(a), InstanceTransform::Static(b)) => assert!(Arc::ptr_eq(a, b)),
+        other => panic!("expected static instance transforms, got {:?}", other),
+    }
+    // Medium names are shared, not copied per shape.
+    assert_eq!(&*s[0].inside_medium, "fog");
+    assert!(Arc::ptr_eq(&s[0].inside_medium, &s[2].inside_medium));
+    assert!(Arc::ptr_eq(&s[0].outside_medium, &d.lights[0].medium));
+    // object_from_render undoes render_from_object.
+    let p = Vec3::new(0.5, -2.0, 7.0);
+    assert!(close(s[1].object_from_render().apply_point(s[1].render_from_object.apply_point(p)), p));
+
+    // A second build shares nothing with the first but compares equal.
+    let e = world(text);
+    assert!(!Arc::ptr_eq(&d.shapes[0].render_from_object, &e.shapes[0].render_from_object));
+    assert_eq!(d, e);
+    let f = world(&text.replace("Translate 0 0 1", "Translate 0 0 2"));
+    assert_ne!(d, f);
 }
 
 #[test]
@@ -491,7 +540,7 @@ fn attribute_stack_restores_everything_but_named_things() {
     assert_eq!(a.material, MaterialRef::Index(1));
     assert!(a.reverse_orientation);
     assert_eq!(
-        (a.inside_medium.as_str(), a.outside_medium.as_str()),
+        (&*a.inside_medium, &*a.outside_medium),
         ("a", "a")
     );
     assert_eq!(a.parameters.color_space(), NamedColorSpace::Rec2020);
@@ -499,7 +548,7 @@ fn attribute_stack_restores_everything_but_named_things() {
     assert_eq!(b.material, MaterialRef::Index(0));
     assert!(!b.reverse_orientation);
     assert_eq!(
-        (b.inside_medium.as_str(), b.outside_medium.as_str()),
+        (&*b.inside_medium, &*b.outside_medium),
         ("", "")
     );
     assert_eq!(b.parameters.color_space(), NamedColorSpace::Srgb);
@@ -523,9 +572,9 @@ fn medium_interface_two_names() {
            Shape "sphere"
            LightSource "point""#,
     );
-    assert_eq!(d.shapes[0].inside_medium, "in");
-    assert_eq!(d.shapes[0].outside_medium, "");
-    assert_eq!(d.lights[0].medium, "");
+    assert_eq!(&*d.shapes[0].inside_medium, "in");
+    assert_eq!(&*d.shapes[0].outside_medium, "");
+    assert_eq!(&*d.lights[0].medium, "");
     let r = run("WorldBegin\nMediumInterface \"in\" \"out\"\nLightSource \"point\"");
     assert_eq!(r.err().message, "out: medium is not defined.");
 }
@@ -1178,6 +1227,11 @@ fn import_merges_shapes_materials_textures() {
     // ... and its changes do not leak back.
     assert_maps(&d.shapes[2].render_from_object, [0.0; 3], [0.0, 1.0, 0.0]);
     assert_eq!(d.shapes[2].material, MaterialRef::Index(0));
+    // The importer's shapes before and after the import share one transform.
+    assert!(std::sync::Arc::ptr_eq(
+        &d.shapes[1].render_from_object,
+        &d.shapes[2].render_from_object
+    ));
     assert_eq!(d.shapes[3].material, MaterialRef::Named("imported".into()));
     assert!(d.named_material("imported").is_some());
     assert!(d.float_texture("itex").is_some());

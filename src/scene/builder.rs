@@ -33,8 +33,9 @@
 //! carries the `Option`'s location; a child builder does not add an extra
 //! unused `diffuse` material per `Import` as pbrt-v4's constructor does.
 
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use glam::Vec3;
 use unicode_normalization::{is_nfc_quick, IsNormalized, UnicodeNormalization};
@@ -53,7 +54,7 @@ use crate::scene::{
 };
 use crate::util::error::Reporter;
 use crate::util::file::resolve_filename;
-use crate::util::transform::{AnimatedTransform, CameraTransform, Transform};
+use crate::util::transform::{AnimatedTransform, CameraTransform, Transform, TransformCache};
 
 /// Deepest chain of `Import`s inside `Import`s (an import cycle would
 /// otherwise recurse until the stack overflows).
@@ -81,8 +82,8 @@ enum PushKind {
 /// What `AttributeBegin` saves and `AttributeEnd` restores.
 #[derive(Clone, Debug)]
 struct GraphicsState {
-    current_inside_medium: String,
-    current_outside_medium: String,
+    current_inside_medium: Arc<str>,
+    current_outside_medium: Arc<str>,
     current_material: MaterialRef,
     area_light_name: String,
     area_light_params: ParameterDictionary,
@@ -102,9 +103,10 @@ struct GraphicsState {
 
 impl Default for GraphicsState {
     fn default() -> Self {
+        let vacuum: Arc<str> = Arc::from("");
         GraphicsState {
-            current_inside_medium: String::new(),
-            current_outside_medium: String::new(),
+            current_inside_medium: Arc::clone(&vacuum),
+            current_outside_medium: vacuum,
             current_material: MaterialRef::Index(0),
             area_light_name: String::new(),
             area_light_params: ParameterDictionary::default(),
@@ -170,12 +172,27 @@ pub struct BasicSceneBuilder {
     float_texture_names: BTreeSet<String>,
     spectrum_texture_names: BTreeSet<String>,
     instance_names: BTreeSet<String>,
+    /// Shares equal transforms between entities (pbrt-v4 `transformCache`);
+    /// a child builder for `Import` borrows it, like the description.
+    transform_cache: TransformCache,
+    /// Interned medium and material names (pbrt-v4 `InternCache<string>`).
+    strings: HashSet<Arc<str>>,
     /// A deferred error happened.
     error_exit: bool,
     search_dir: Option<PathBuf>,
     import_depth: usize,
     warned_transform_begin: bool,
     ended: bool,
+}
+
+/// `dst.append(src)`, but when `dst` is empty it takes `src`'s buffer instead
+/// of copying (the shape list is the largest thing a builder holds).
+fn append_moving<T>(dst: &mut Vec<T>, src: &mut Vec<T>) {
+    if dst.is_empty() {
+        std::mem::swap(dst, src);
+    } else {
+        dst.append(src);
+    }
 }
 
 /// pbrt-v4's `NormalizeUTF8`: Unicode NFC.
@@ -270,6 +287,8 @@ impl BasicSceneBuilder {
             float_texture_names: BTreeSet::new(),
             spectrum_texture_names: BTreeSet::new(),
             instance_names: BTreeSet::new(),
+            transform_cache: TransformCache::new(),
+            strings: HashSet::new(),
             error_exit: false,
             search_dir: None,
             import_depth: 0,
@@ -357,13 +376,25 @@ impl BasicSceneBuilder {
         Transform::from_matrix(*(self.render_from_world * self.graphics_state.ctm[i]).matrix())
     }
 
-    fn render_from_object(&self) -> AnimatedTransform {
-        AnimatedTransform::new(
+    /// Render-from-object for both CTMs, shared through the transform cache.
+    fn render_from_object(&mut self) -> Arc<AnimatedTransform> {
+        let at = AnimatedTransform::new(
             self.render_from_object_at(0),
             self.graphics_state.transform_start_time,
             self.render_from_object_at(1),
             self.graphics_state.transform_end_time,
-        )
+        );
+        self.transform_cache.lookup_animated(at)
+    }
+
+    /// The one shared copy of `s`.
+    fn intern(&mut self, s: &str) -> Arc<str> {
+        if let Some(a) = self.strings.get(s) {
+            return Arc::clone(a);
+        }
+        let a: Arc<str> = Arc::from(s);
+        self.strings.insert(Arc::clone(&a));
+        a
     }
 
     fn ctm_is_animated(&self) -> bool {
@@ -399,9 +430,10 @@ impl BasicSceneBuilder {
                 self.deferred(None, "Missing end to AttributeBegin");
             }
             self.push_stack.clear();
-            self.scene.shapes.append(&mut self.shapes);
-            self.scene.instances.append(&mut self.instance_uses);
+            append_moving(&mut self.scene.shapes, &mut self.shapes);
+            append_moving(&mut self.scene.instances, &mut self.instance_uses);
             self.scene.search_directory = self.search_dir.clone();
+            self.scene.shrink_to_fit();
         }
         if self.error_exit {
             return Err(SceneError::msg(FATAL_ERRORS_MESSAGE));
@@ -419,6 +451,8 @@ impl BasicSceneBuilder {
         let reporter = std::mem::take(&mut self.reporter);
         let mut child = BasicSceneBuilder::new(PbrtOptions::default(), reporter);
         child.scene = scene;
+        child.transform_cache = std::mem::take(&mut self.transform_cache);
+        child.strings = std::mem::take(&mut self.strings);
         child.render_from_world = self.render_from_world;
         child.graphics_state = self.graphics_state.clone();
         child.current_block = self.current_block;
@@ -447,6 +481,8 @@ impl BasicSceneBuilder {
             SceneDescription::new(PbrtOptions::default()),
         );
         self.reporter = std::mem::take(&mut child.reporter);
+        self.transform_cache = std::mem::take(&mut child.transform_cache);
+        self.strings = std::mem::take(&mut child.strings);
         self.warned_transform_begin |= child.warned_transform_begin;
     }
 
@@ -760,7 +796,7 @@ impl ParserTarget for BasicSceneBuilder {
             parameters: dict,
             loc: Some(loc),
             camera_transform,
-            medium: self.graphics_state.current_outside_medium.clone(),
+            medium: self.graphics_state.current_outside_medium.to_string(),
         };
         Ok(())
     }
@@ -806,8 +842,10 @@ impl ParserTarget for BasicSceneBuilder {
     }
 
     fn medium_interface(&mut self, inside: &str, outside: &str, _loc: FileLoc) -> Result<()> {
-        self.graphics_state.current_inside_medium = normalize_utf8(inside);
-        self.graphics_state.current_outside_medium = normalize_utf8(outside);
+        let inside = self.intern(&normalize_utf8(inside));
+        let outside = self.intern(&normalize_utf8(outside));
+        self.graphics_state.current_inside_medium = inside;
+        self.graphics_state.current_outside_medium = outside;
         Ok(())
     }
 
@@ -1031,7 +1069,7 @@ impl ParserTarget for BasicSceneBuilder {
     fn named_material(&mut self, name: &str, loc: FileLoc) -> Result<()> {
         let name = normalize_utf8(name);
         self.verify_world("NamedMaterial", &loc)?;
-        self.graphics_state.current_material = MaterialRef::Named(name);
+        self.graphics_state.current_material = MaterialRef::Named(self.intern(&name));
         Ok(())
     }
 
@@ -1043,9 +1081,9 @@ impl ParserTarget for BasicSceneBuilder {
     ) -> Result<()> {
         self.verify_world("LightSource", &loc)?;
         let dict = self.dict_with(params, &self.graphics_state.light_attributes)?;
-        let medium = self.graphics_state.current_outside_medium.clone();
+        let medium = Arc::clone(&self.graphics_state.current_outside_medium);
         // BasicScene::AddLight looks the medium up at once.
-        if !medium.is_empty() && !self.scene.media.contains_key(&medium) {
+        if !medium.is_empty() && !self.scene.media.contains_key(&*medium) {
             return Err(SceneError::at(
                 &loc,
                 format!("{}: medium is not defined.", medium),
@@ -1103,36 +1141,39 @@ impl ParserTarget for BasicSceneBuilder {
             }
         }
 
-        let gs = &self.graphics_state;
         if self.ctm_is_animated() {
+            let render_from_object = self.render_from_object();
+            let gs = &self.graphics_state;
             let entity = AnimatedShapeSceneEntity {
                 name: name.to_string(),
                 parameters: dict,
                 loc,
-                render_from_object: self.render_from_object(),
+                render_from_object,
                 reverse_orientation: gs.reverse_orientation,
                 material: gs.current_material.clone(),
                 light_index,
-                inside_medium: gs.current_inside_medium.clone(),
-                outside_medium: gs.current_outside_medium.clone(),
+                inside_medium: Arc::clone(&gs.current_inside_medium),
+                outside_medium: Arc::clone(&gs.current_outside_medium),
             };
             match self.active_instance_definition.as_mut() {
                 Some(def) => def.entity.animated_shapes.push(entity),
                 None => self.scene.animated_shapes.push(entity),
             }
         } else {
-            let render_from_object = self.render_from_object_at(0);
+            let render_from_object = self
+                .transform_cache
+                .lookup(self.render_from_object_at(0));
+            let gs = &self.graphics_state;
             let entity = ShapeSceneEntity {
                 name: name.to_string(),
                 parameters: dict,
                 loc,
                 render_from_object,
-                object_from_render: render_from_object.inverse(),
                 reverse_orientation: gs.reverse_orientation,
                 material: gs.current_material.clone(),
                 light_index,
-                inside_medium: gs.current_inside_medium.clone(),
-                outside_medium: gs.current_outside_medium.clone(),
+                inside_medium: Arc::clone(&gs.current_inside_medium),
+                outside_medium: Arc::clone(&gs.current_outside_medium),
             };
             match self.active_instance_definition.as_mut() {
                 Some(def) => def.entity.shapes.push(entity),
@@ -1242,15 +1283,18 @@ impl ParserTarget for BasicSceneBuilder {
             );
             // Tiny differences can vanish in the product; then it is static.
             if animated.is_animated() {
+                let shared = self.transform_cache.lookup_animated(animated);
                 self.instance_uses.push(InstanceSceneEntity {
                     name,
                     loc,
-                    render_from_instance: InstanceTransform::Animated(Box::new(animated)),
+                    render_from_instance: InstanceTransform::Animated(shared),
                 });
                 return Ok(());
             }
         }
-        let render_from_instance = self.render_from_object_at(0) * world_from_render;
+        let render_from_instance = self
+            .transform_cache
+            .lookup(self.render_from_object_at(0) * world_from_render);
         self.instance_uses.push(InstanceSceneEntity {
             name,
             loc,

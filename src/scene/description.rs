@@ -5,10 +5,22 @@
 //!
 //! Equality compares what the scene says and ignores file locations, so a
 //! scene and its `--format`ted text build equal descriptions.
+//!
+//! Sharing (pbrt-v4's `transformCache` and interned strings): transforms are
+//! held as `Arc<Transform>` / `Arc<AnimatedTransform>` handed out by the
+//! builder's [`TransformCache`](crate::util::transform::TransformCache), so
+//! every entity placed with the same CTM points at one heap copy (compare
+//! with [`Arc::ptr_eq`] to find shared ones; `==` still compares values).
+//! Medium names and `NamedMaterial` names are `Arc<str>`, shared by every
+//! shape that uses the same graphics state; the empty string means "no
+//! medium" (vacuum), as in pbrt-v4. A shape keeps only render-from-object:
+//! [`ShapeSceneEntity::object_from_render`] is its inverse (a [`Transform`]
+//! carries both matrices).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use crate::color::NamedColorSpace;
 use crate::scene::options::PbrtOptions;
@@ -49,13 +61,14 @@ impl SceneEntity {
 
 /// An entity placed by the CTM: textures (name is the texture class, e.g.
 /// `imagemap`) and media (name is the medium's own name; its kind is the
-/// `"string type"` parameter). The transform is render-from-object.
+/// `"string type"` parameter). The transform is render-from-object (shared
+/// through the builder's transform cache; only its start is used).
 #[derive(Clone, Debug)]
 pub struct TransformedSceneEntity {
     pub name: String,
     pub parameters: ParameterDictionary,
     pub loc: FileLoc,
-    pub render_from_object: AnimatedTransform,
+    pub render_from_object: Arc<AnimatedTransform>,
 }
 
 impl PartialEq for TransformedSceneEntity {
@@ -92,27 +105,38 @@ impl PartialEq for CameraSceneEntity {
 
 /// Which material a shape uses: an index into [`SceneDescription::materials`]
 /// (set by `Material`; 0 is the built-in `diffuse`) or a name given to
-/// `NamedMaterial` (resolved when shapes are created).
+/// `NamedMaterial` (resolved when shapes are created; the name is shared by
+/// all shapes given it by the same `NamedMaterial`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum MaterialRef {
     Index(usize),
-    Named(String),
+    Named(Arc<str>),
 }
 
-/// A shape with a fixed transform.
+/// A shape with a fixed transform. `render_from_object` is shared with every
+/// other entity placed by the same CTM (pbrt-v4's `const Transform *`);
+/// object-from-render is its inverse, [`ShapeSceneEntity::object_from_render`].
 #[derive(Clone, Debug)]
 pub struct ShapeSceneEntity {
     pub name: String,
     pub parameters: ParameterDictionary,
     pub loc: FileLoc,
-    pub render_from_object: Transform,
-    pub object_from_render: Transform,
+    pub render_from_object: Arc<Transform>,
     pub reverse_orientation: bool,
     pub material: MaterialRef,
     /// Index into [`SceneDescription::area_lights`].
     pub light_index: Option<usize>,
-    pub inside_medium: String,
-    pub outside_medium: String,
+    /// Medium names; empty for none.
+    pub inside_medium: Arc<str>,
+    pub outside_medium: Arc<str>,
+}
+
+impl ShapeSceneEntity {
+    /// Object-from-render: the inverse of `render_from_object` (the same two
+    /// matrices, swapped; no arithmetic).
+    pub fn object_from_render(&self) -> Transform {
+        self.render_from_object.inverse()
+    }
 }
 
 impl PartialEq for ShapeSceneEntity {
@@ -120,7 +144,6 @@ impl PartialEq for ShapeSceneEntity {
         self.name == o.name
             && self.parameters == o.parameters
             && self.render_from_object == o.render_from_object
-            && self.object_from_render == o.object_from_render
             && self.reverse_orientation == o.reverse_orientation
             && self.material == o.material
             && self.light_index == o.light_index
@@ -135,12 +158,12 @@ pub struct AnimatedShapeSceneEntity {
     pub name: String,
     pub parameters: ParameterDictionary,
     pub loc: FileLoc,
-    pub render_from_object: AnimatedTransform,
+    pub render_from_object: Arc<AnimatedTransform>,
     pub reverse_orientation: bool,
     pub material: MaterialRef,
     pub light_index: Option<usize>,
-    pub inside_medium: String,
-    pub outside_medium: String,
+    pub inside_medium: Arc<str>,
+    pub outside_medium: Arc<str>,
 }
 
 impl PartialEq for AnimatedShapeSceneEntity {
@@ -157,14 +180,15 @@ impl PartialEq for AnimatedShapeSceneEntity {
 }
 
 /// A `LightSource`: render-from-light (only its start transform is used;
-/// an animated one was warned about) and the medium it sits in.
+/// an animated one was warned about) and the medium it sits in (empty for
+/// none).
 #[derive(Clone, Debug)]
 pub struct LightSceneEntity {
     pub name: String,
     pub parameters: ParameterDictionary,
     pub loc: FileLoc,
-    pub render_from_light: AnimatedTransform,
-    pub medium: String,
+    pub render_from_light: Arc<AnimatedTransform>,
+    pub medium: Arc<str>,
 }
 
 impl PartialEq for LightSceneEntity {
@@ -193,11 +217,11 @@ impl PartialEq for InstanceDefinitionSceneEntity {
 }
 
 /// Where an `ObjectInstance` puts its definition: render-from-instance,
-/// fixed or animated.
+/// fixed or animated (shared through the builder's transform cache).
 #[derive(Clone, Debug, PartialEq)]
 pub enum InstanceTransform {
-    Static(Transform),
-    Animated(Box<AnimatedTransform>),
+    Static(Arc<Transform>),
+    Animated(Arc<AnimatedTransform>),
 }
 
 /// An `ObjectInstance` use (the definition is checked to exist when the
@@ -313,6 +337,24 @@ impl SceneDescription {
             instances: Vec::new(),
             search_directory: None,
             missing_textures: 0,
+        }
+    }
+
+    /// Gives back the spare capacity of the entity lists (the builder calls
+    /// it once the last file is read).
+    pub fn shrink_to_fit(&mut self) {
+        self.shapes.shrink_to_fit();
+        self.animated_shapes.shrink_to_fit();
+        self.lights.shrink_to_fit();
+        self.area_lights.shrink_to_fit();
+        self.materials.shrink_to_fit();
+        self.named_materials.shrink_to_fit();
+        self.float_textures.shrink_to_fit();
+        self.spectrum_textures.shrink_to_fit();
+        self.instances.shrink_to_fit();
+        for def in self.instance_definitions.values_mut() {
+            def.shapes.shrink_to_fit();
+            def.animated_shapes.shrink_to_fit();
         }
     }
 

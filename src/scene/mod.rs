@@ -61,8 +61,10 @@ pub type Result<T> = std::result::Result<T, SceneError>;
 #[derive(Clone, Debug)]
 pub struct ParsedParameter {
     /// The declared type, e.g. `float`, `rgb`, `point3` (v3's `point`,
-    /// `vector`, `color` are rewritten only when formatting).
-    pub ty: String,
+    /// `vector`, `color` are rewritten only when formatting). Reads like a
+    /// `&str` (`p.ty == "float"`, `p.ty.as_str()`); the known type names
+    /// take no heap allocation.
+    pub ty: ParamType,
     pub name: String,
     /// Where the `"type name"` string starts.
     pub loc: FileLoc,
@@ -79,7 +81,7 @@ pub struct ParsedParameter {
 }
 
 impl ParsedParameter {
-    pub fn new(ty: impl Into<String>, name: impl Into<String>, loc: FileLoc) -> ParsedParameter {
+    pub fn new(ty: impl Into<ParamType>, name: impl Into<String>, loc: FileLoc) -> ParsedParameter {
         ParsedParameter {
             ty: ty.into(),
             name: name.into(),
@@ -97,6 +99,115 @@ impl ParsedParameter {
     /// Number of values of whichever kind this parameter holds.
     pub fn value_count(&self) -> usize {
         self.floats.len() + self.ints.len() + self.strings.len() + self.bools.len()
+    }
+}
+
+/// The declared type of a [`ParsedParameter`]: one of pbrt-v4's type names
+/// (v4's and v3's), stored as a small index, or any other text as written
+/// (kept for error messages and the formatter).
+#[derive(Clone, PartialEq, Eq, Hash)]
+pub struct ParamType(ParamTypeRepr);
+
+#[derive(Clone, PartialEq, Eq, Hash)]
+enum ParamTypeRepr {
+    Known(u8),
+    Other(Box<str>),
+}
+
+/// The type names that need no allocation: pbrt-v4's `checkParameterTypes`
+/// list plus the v3 spellings `--upgrade` rewrites.
+const KNOWN_PARAM_TYPES: &[&str] = &[
+    "bool", "float", "integer", "point2", "vector2", "point3", "vector3", "normal", "rgb",
+    "blackbody", "spectrum", "string", "texture", "point", "vector", "color", "normal3",
+];
+
+impl ParamType {
+    pub fn as_str(&self) -> &str {
+        match &self.0 {
+            ParamTypeRepr::Known(i) => KNOWN_PARAM_TYPES.get(usize::from(*i)).copied().unwrap_or(""),
+            ParamTypeRepr::Other(s) => s,
+        }
+    }
+
+    fn known(s: &str) -> Option<ParamType> {
+        KNOWN_PARAM_TYPES
+            .iter()
+            .position(|k| *k == s)
+            .and_then(|i| u8::try_from(i).ok())
+            .map(|i| ParamType(ParamTypeRepr::Known(i)))
+    }
+}
+
+impl std::ops::Deref for ParamType {
+    type Target = str;
+    fn deref(&self) -> &str {
+        self.as_str()
+    }
+}
+
+impl AsRef<str> for ParamType {
+    fn as_ref(&self) -> &str {
+        self.as_str()
+    }
+}
+
+impl From<&str> for ParamType {
+    fn from(s: &str) -> ParamType {
+        ParamType::known(s).unwrap_or_else(|| ParamType(ParamTypeRepr::Other(s.into())))
+    }
+}
+
+impl From<String> for ParamType {
+    fn from(s: String) -> ParamType {
+        ParamType::known(&s).unwrap_or_else(|| ParamType(ParamTypeRepr::Other(s.into_boxed_str())))
+    }
+}
+
+impl From<&String> for ParamType {
+    fn from(s: &String) -> ParamType {
+        ParamType::from(s.as_str())
+    }
+}
+
+impl PartialEq<str> for ParamType {
+    fn eq(&self, o: &str) -> bool {
+        self.as_str() == o
+    }
+}
+
+impl PartialEq<&str> for ParamType {
+    fn eq(&self, o: &&str) -> bool {
+        self.as_str() == *o
+    }
+}
+
+impl PartialEq<String> for ParamType {
+    fn eq(&self, o: &String) -> bool {
+        self.as_str() == o.as_str()
+    }
+}
+
+impl PartialEq<ParamType> for str {
+    fn eq(&self, o: &ParamType) -> bool {
+        self == o.as_str()
+    }
+}
+
+impl PartialEq<ParamType> for &str {
+    fn eq(&self, o: &ParamType) -> bool {
+        *self == o.as_str()
+    }
+}
+
+impl fmt::Display for ParamType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl fmt::Debug for ParamType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self.as_str(), f)
     }
 }
 

@@ -195,6 +195,23 @@ enum Kind {
     String,
 }
 
+/// Gives back spare capacity in a parameter's value vectors (a no-op when
+/// the parser sized them exactly, as it does for bulk numbers).
+fn shrink_values(p: &mut ParsedParameter) {
+    if p.floats.capacity() > p.floats.len() {
+        p.floats.shrink_to_fit();
+    }
+    if p.ints.capacity() > p.ints.len() {
+        p.ints.shrink_to_fit();
+    }
+    if p.strings.capacity() > p.strings.len() {
+        p.strings.shrink_to_fit();
+    }
+    if p.bools.capacity() > p.bools.len() {
+        p.bools.shrink_to_fit();
+    }
+}
+
 fn fatal(loc: &FileLoc, message: String) -> SceneError {
     SceneError::at(loc, message)
 }
@@ -210,8 +227,10 @@ fn fatal(loc: &FileLoc, message: String) -> SceneError {
 #[derive(Clone, Debug, Default)]
 pub struct ParameterDictionary {
     params: Vec<ParsedParameter>,
-    /// How many of `params` (at the front) came from the directive itself.
-    n_owned: usize,
+    /// How many of `params` (at the front) came from the directive itself
+    /// (`u32` keeps the dictionary at 32 bytes; no scene has 2^32 parameters
+    /// on one directive, and the count saturates if one did).
+    n_owned: u32,
     color_space: NamedColorSpace,
 }
 
@@ -262,8 +281,14 @@ impl ParameterDictionary {
         color_space: NamedColorSpace,
     ) -> ParameterDictionary {
         params.reverse();
-        let n_owned = params.len();
+        let n_owned = u32::try_from(params.len()).unwrap_or(u32::MAX);
         params.extend(attributes.iter().rev().cloned());
+        // The parser's vectors grow by doubling; the description keeps one
+        // dictionary per entity for the whole scene, so drop the slack.
+        params.shrink_to_fit();
+        for p in &mut params {
+            shrink_values(p);
+        }
         ParameterDictionary {
             params,
             n_owned,
@@ -290,7 +315,7 @@ impl ParameterDictionary {
     /// The parameters that came from the directive itself (not Attribute),
     /// in lookup order.
     pub fn owned_params(&self) -> &[ParsedParameter] {
-        &self.params[..self.n_owned.min(self.params.len())]
+        &self.params[..(self.n_owned as usize).min(self.params.len())]
     }
 
     pub fn into_params(self) -> Vec<ParsedParameter> {
@@ -931,7 +956,7 @@ impl ParameterDictionary {
             .position(|p| p.name == name && p.ty == ty)
         {
             self.params.remove(i);
-            if i < self.n_owned {
+            if i < self.n_owned as usize {
                 self.n_owned -= 1;
             }
         }

@@ -17,6 +17,7 @@
 //! as in pbrt-v4: the angle's sine and cosine are `f32`.)
 
 use std::ops::Mul;
+use std::sync::Arc;
 
 use glam::Vec3;
 
@@ -882,6 +883,147 @@ impl CameraTransform {
 }
 
 // ---------------------------------------------------------------------------
+// TransformCache
+
+/// 64-bit FNV-1a style mix of 32-bit words followed by a final avalanche;
+/// good enough to spread matrix bit patterns over a hash table.
+fn hash_words(words: impl Iterator<Item = u32>) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for w in words {
+        h = (h ^ u64::from(w)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    // splitmix64 finaliser
+    h ^= h >> 30;
+    h = h.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    h ^= h >> 27;
+    h = h.wrapping_mul(0x94d0_49bb_1331_11eb);
+    h ^ (h >> 31)
+}
+
+fn matrix_words(m: &Matrix4) -> impl Iterator<Item = u32> + '_ {
+    m.m.iter().flatten().map(|v| v.to_bits())
+}
+
+fn transform_hash(t: &Transform) -> u64 {
+    hash_words(matrix_words(&t.m).chain(matrix_words(&t.m_inv)))
+}
+
+fn bits_equal(a: &Matrix4, b: &Matrix4) -> bool {
+    matrix_words(a).eq(matrix_words(b))
+}
+
+/// Bit-for-bit equality of matrix and inverse (stricter than `==`, which
+/// compares the matrix only and treats `-0 == 0`).
+fn transforms_bit_identical(a: &Transform, b: &Transform) -> bool {
+    bits_equal(&a.m, &b.m) && bits_equal(&a.m_inv, &b.m_inv)
+}
+
+/// The keys are already hashes; pass them through.
+#[derive(Default)]
+struct PassThroughHasher(u64);
+
+impl std::hash::Hasher for PassThroughHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 << 8) | u64::from(b);
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = v;
+    }
+}
+
+type HashIndex<V> =
+    std::collections::HashMap<u64, V, std::hash::BuildHasherDefault<PassThroughHasher>>;
+
+/// Shares one heap copy between equal transforms (pbrt-v4's
+/// `BasicScene::transformCache`, an `InternCache<Transform>`): shapes,
+/// lights, textures, media and instances placed with the same CTM hold the
+/// same `Arc`. Two transforms share an entry only when they are bit-for-bit
+/// identical (matrix and inverse; for animated ones also both keyframes and
+/// times), so a cached value is always exactly what the caller built.
+///
+/// The table is keyed by a 64-bit hash of those bits and holds one entry per
+/// hash; in the (astronomically rare) case that two different transforms
+/// hash alike, the second simply gets its own uncached `Arc`. Either way the
+/// result equals the input, so correctness never depends on the cache.
+#[derive(Default)]
+pub struct TransformCache {
+    statics: HashIndex<Arc<Transform>>,
+    animated: HashIndex<Arc<AnimatedTransform>>,
+}
+
+impl std::fmt::Debug for TransformCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TransformCache")
+            .field("statics", &self.statics.len())
+            .field("animated", &self.animated.len())
+            .finish()
+    }
+}
+
+impl TransformCache {
+    pub fn new() -> TransformCache {
+        TransformCache::default()
+    }
+
+    /// The shared copy of `t`.
+    pub fn lookup(&mut self, t: Transform) -> Arc<Transform> {
+        let h = transform_hash(&t);
+        match self.statics.entry(h) {
+            std::collections::hash_map::Entry::Occupied(e) => {
+                if transforms_bit_identical(e.get(), &t) {
+                    Arc::clone(e.get())
+                } else {
+                    Arc::new(t)
+                }
+            }
+            std::collections::hash_map::Entry::Vacant(e) => Arc::clone(e.insert(Arc::new(t))),
+        }
+    }
+
+    /// The shared copy of `at` (its derived decomposition is a function of
+    /// the keyframes, so comparing keyframes and times suffices).
+    pub fn lookup_animated(&mut self, at: AnimatedTransform) -> Arc<AnimatedTransform> {
+        let h = hash_words(
+            matrix_words(&at.start_transform.m)
+                .chain(matrix_words(&at.start_transform.m_inv))
+                .chain(matrix_words(&at.end_transform.m))
+                .chain(matrix_words(&at.end_transform.m_inv))
+                .chain([at.start_time.to_bits(), at.end_time.to_bits()]),
+        );
+        let same = |a: &AnimatedTransform| {
+            transforms_bit_identical(&a.start_transform, &at.start_transform)
+                && transforms_bit_identical(&a.end_transform, &at.end_transform)
+                && a.start_time.to_bits() == at.start_time.to_bits()
+                && a.end_time.to_bits() == at.end_time.to_bits()
+        };
+        match self.animated.entry(h) {
+            std::collections::hash_map::Entry::Occupied(e) => {
+                if same(e.get()) {
+                    Arc::clone(e.get())
+                } else {
+                    Arc::new(at)
+                }
+            }
+            std::collections::hash_map::Entry::Vacant(e) => Arc::clone(e.insert(Arc::new(at))),
+        }
+    }
+
+    /// Number of distinct transforms held (static, animated).
+    pub fn len(&self) -> (usize, usize) {
+        (self.statics.len(), self.animated.len())
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.statics.is_empty() && self.animated.is_empty()
+    }
+}
+
+// ---------------------------------------------------------------------------
 
 #[cfg(test)]
 mod tests {
@@ -1119,5 +1261,44 @@ mod tests {
             Vec3::new(0.0, 0.0, 2.0),
             1e-6
         ));
+    }
+
+    #[test]
+    fn transform_cache_shares_equal_and_separates_different() {
+        let mut c = TransformCache::new();
+        let a = c.lookup(Transform::translate(Vec3::new(1.0, 2.0, 3.0)));
+        let b = c.lookup(Transform::translate(Vec3::new(1.0, 2.0, 3.0)));
+        assert!(Arc::ptr_eq(&a, &b));
+        let d = c.lookup(Transform::translate(Vec3::new(1.0, 2.0, 4.0)));
+        assert!(!Arc::ptr_eq(&a, &d));
+        assert_eq!(*d, Transform::translate(Vec3::new(1.0, 2.0, 4.0)));
+        // -0 and +0 compare equal by value but are not bit-identical: the
+        // cache keeps them apart so a shared value is always exact.
+        let pz = c.lookup(Transform::translate(Vec3::new(0.0, 0.0, 0.0)));
+        let nz = c.lookup(Transform::translate(Vec3::new(-0.0, 0.0, 0.0)));
+        assert!(!Arc::ptr_eq(&pz, &nz));
+        assert_eq!(nz.matrix().m[0][3].to_bits(), (-0.0f32).to_bits());
+        // Two singular matrices share the all-NaN inverse but not an entry.
+        let singular = |v: f32| {
+            let mut m = Matrix4::IDENTITY;
+            m.m[0][0] = 0.0;
+            m.m[1][1] = v;
+            Transform::from_matrix(m)
+        };
+        let s1 = c.lookup(singular(1.0));
+        let s2 = c.lookup(singular(2.0));
+        assert!(s1.inverse_matrix().m[0][0].is_nan());
+        assert!(!Arc::ptr_eq(&s1, &s2));
+        assert!(Arc::ptr_eq(&s2, &c.lookup(singular(2.0))));
+        assert_eq!(c.len(), (6, 0));
+
+        let m0 = Transform::translate(Vec3::ZERO);
+        let m1 = Transform::translate(Vec3::X);
+        let x = c.lookup_animated(AnimatedTransform::new(m0, 0.0, m1, 1.0));
+        let y = c.lookup_animated(AnimatedTransform::new(m0, 0.0, m1, 1.0));
+        let z = c.lookup_animated(AnimatedTransform::new(m0, 0.0, m1, 2.0));
+        assert!(Arc::ptr_eq(&x, &y));
+        assert!(!Arc::ptr_eq(&x, &z));
+        assert_eq!(z.end_time, 2.0);
     }
 }
