@@ -697,8 +697,34 @@ fn parse_hex(hex: &[u8]) -> Option<f32> {
     Some((v as f64 * 2f64.powi(dropped)) as f32)
 }
 
-/// Exact powers of ten in `f32` (10^10 = 2^10 * 5^10 and 5^10 < 2^24).
-static POW10_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+/// Exact powers of ten in `f64` (10^22 = 2^22 * 5^22 and 5^22 < 2^53).
+static POW10_F64: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
+    1e21, 1e22,
+];
+
+/// Whether `x` (an `f64` that rounded to `f`) lies exactly halfway between
+/// `f` and its neighbour on `x`'s side, where a second rounding can go the
+/// wrong way. The sum of two adjacent `f32`s and its half are exact in `f64`.
+#[inline(always)]
+fn lands_on_f32_tie(x: f64, f: f32) -> bool {
+    let fd = f as f64;
+    if fd == x || !f.is_finite() {
+        return false;
+    }
+    let other = if x > fd { f.next_up() } else { f.next_down() };
+    (fd + other as f64) * 0.5 == x
+}
+
+/// `m` (below 2^52) as `f64`, exactly: placed in the mantissa of 2^52,
+/// which is then taken away. Unlike `m as f64` this does not depend on the
+/// previous contents of the register it lands in (x86's `cvtsi2sd` keeps
+/// the upper half of its target, chaining every number to the one before).
+#[inline(always)]
+fn exact_f64(m: u64) -> f64 {
+    const TWO_52: f64 = 4_503_599_627_370_496.0;
+    f64::from_bits(TWO_52.to_bits() | m) - TWO_52
+}
 
 static POW10_U64: [u64; 9] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000, 100_000_000];
 
@@ -754,10 +780,14 @@ fn read_digits(buf: &[u8], mut i: usize, m: &mut u64) -> usize {
 
 /// The one-pass reader behind [`Tokenizer::read_numbers`] for the decimal
 /// numbers exporters write: `[+-]digits[.digits][e[+-]digits]` ending at a
-/// delimiter inside `buf`, with at most 19 digits. When the digits fit in 24
-/// bits and the power of ten is at most 10^10 both are exact in `f32`, so
-/// one multiplication or division rounds correctly (Clinger's fast path,
-/// which gives what [`parse_float`] gives). Other words of that shape go to
+/// delimiter inside `buf`, with at most 19 digits. When the digits are
+/// below 2^52 and the power of ten at most 10^22, both are exact in `f64`,
+/// so one `f64` multiplication or division rounds correctly (Clinger's fast
+/// path). Rounding that `f64` to `f32` is right unless the `f64` landed
+/// exactly on a halfway point between two `f32`s (the operands are not
+/// `f32`s, so Figueroa's double-rounding theorem does not apply: 16-digit
+/// decimals near a halfway point do land there); those rare words, and
+/// other words of that shape, go to
 /// [`parse_float`]; anything else (hex, junk, a word running to the end of
 /// the buffer) returns `None` for the general path.
 #[inline(always)]
@@ -809,16 +839,17 @@ fn quick_float(buf: &[u8], pos: usize) -> Option<(f32, usize)> {
     if i == len || !WORD_END[buf[i] as usize] {
         return None;
     }
-    let v = if m <= 1 << 24 && (-10..=10).contains(&exponent) {
-        let x = m as f32;
-        if exponent < 0 {
-            x / POW10_F32[(-exponent) as usize]
-        } else {
-            x * POW10_F32[exponent as usize]
-        }
-    } else {
+    if m >= 1 << 52 || !(-22..=22).contains(&exponent) {
         return parse_float(&buf[pos..i]).ok().map(|v| (v, i));
-    };
+    }
+    let x = exact_f64(m);
+    let q = if exponent < 0 { x / POW10_F64[(-exponent) as usize] } else { x * POW10_F64[exponent as usize] };
+    let v = q as f32;
+    if lands_on_f32_tie(q, v) {
+        // Rounded twice, the value may have been pushed onto a halfway point
+        // it was not on; only the exact parse can tell which way it goes.
+        return parse_float(&buf[pos..i]).ok().map(|v| (v, i));
+    }
     Some((if negative { -v } else { v }, i))
 }
 
@@ -870,6 +901,60 @@ pub fn parse_int(text: &[u8]) -> std::result::Result<i32, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The `f64` fast path of `quick_float` against Rust's correctly
+    /// rounded parse, on the words where double rounding could show: up to
+    /// 16 significant digits, f32 halfway points, powers up to 10^±22.
+    #[test]
+    fn quick_float_rounds_correctly() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut words: Vec<String> = vec![
+            "16777217".into(),
+            "16777219".into(),
+            "-16777217.0".into(),
+            "0.1".into(),
+            "4503599627370495".into(),
+            "4503599627370496".into(),
+            "9007199254740993".into(),
+            "3.4028235e38".into(),
+            "1e-22".into(),
+            "1e22".into(),
+        ];
+        for _ in 0..200_000 {
+            let digits = 1 + next() % 16;
+            let mut w = String::new();
+            if next() % 2 == 0 {
+                w.push('-');
+            }
+            let mut d: String = (0..digits).map(|_| (b'0' + (next() % 10) as u8) as char).collect();
+            let dot = (next() % (digits + 1)) as usize;
+            d.insert(dot, '.');
+            w.push_str(&d);
+            if next() % 3 == 0 {
+                w.push_str(&format!("e{}", (next() % 31) as i64 - 15));
+            }
+            words.push(w);
+        }
+        // 16-digit decimals nearest to f32 halfway points: without the tie
+        // check about one in nine of these came out one ulp off.
+        for _ in 0..50_000 {
+            let f = f32::from_bits(0x3400_0000 + (next() % 0x1800_0000) as u32);
+            let mid = (f as f64 + f.next_up() as f64) * 0.5;
+            words.push(format!("{:.15e}", mid));
+        }
+        for w in &words {
+            let text = format!("{} ", w);
+            let (v, end) = quick_float(text.as_bytes(), 0).unwrap_or_else(|| panic!("{}", w));
+            assert_eq!(end, w.len(), "{}", w);
+            assert_eq!(v.to_bits(), w.parse::<f32>().unwrap().to_bits(), "{}", w);
+        }
+    }
 
     #[test]
     fn hex_rounding() {
