@@ -6,5 +6,6 @@
 pub mod color;
 pub mod mesh;
 pub mod scene;
+pub mod spectrum;
 pub mod tools;
 pub mod util;

@@ -1,6 +1,17 @@
-//! Colour: the named RGB colour spaces. The spectral issue (#3) adds
-//! primaries, matrices and the RGB-to-spectrum tables; the scene layer only
-//! needs to know which space an `rgb` value was given in.
+//! Colour (pbrt-v4 `util/color.*`, `util/colorspace.*`): RGB colour spaces
+//! with their primaries, white points and matrices, colour encodings, white
+//! balance, and the RGB-to-spectrum coefficient tables. The scene layer only
+//! needs [`NamedColorSpace`]: which space an `rgb` value was given in.
+
+pub mod rgb2spec;
+pub mod rgb2spec_cie;
+pub mod colorspace;
+pub mod encoding;
+pub mod white_balance;
+
+pub use colorspace::{convert_rgb_color_space, RgbColorSpace, SquareMatrix3};
+pub use encoding::ColorEncoding;
+pub use white_balance::white_balance;
 
 /// The colour spaces the `ColorSpace` directive names (spec §3.12).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]

@@ -1,3 +1,4 @@
 //! The logic of each binary, callable as a library.
 
 pub mod pbrt;
+pub mod rgb2spec_opt;
