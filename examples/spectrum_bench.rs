@@ -33,32 +33,38 @@ fn main() {
     let lambdas: Vec<[f32; 4]> =
         (0..4096).map(|_| [360.0 + 470.0 * next(), 360.0 + 470.0 * next(), 360.0 + 470.0 * next(), 360.0 + 470.0 * next()]).collect();
 
-    let rounds = 500;
-    let mut best_lookup = f64::INFINITY;
-    let mut best_full = f64::INFINITY;
-    for _ in 0..5 {
-        let t = Instant::now();
-        let mut acc = 0.0f32;
-        for _ in 0..rounds {
-            for rgb in &rgbs {
-                let p = table.eval(black_box(*rgb));
-                acc += p.c0 + p.c1 + p.c2;
+    // Two access patterns: "scene" colours (64 distinct colours, as a scene's materials give,
+    // so the table corners stay in cache) and "random" colours (4096 over the whole cube, so
+    // most lookups miss the caches: the table is 9.4 MB).
+    for (label, distinct) in [("scene colours (64 distinct)", 64usize), ("random colours (4096)", 4096)] {
+        let rounds = 500 * 4096 / rgbs.len().min(4096);
+        let mut best_lookup = f64::INFINITY;
+        let mut best_full = f64::INFINITY;
+        for _ in 0..5 {
+            let t = Instant::now();
+            let mut acc = 0.0f32;
+            for _ in 0..rounds {
+                for (k, _) in lambdas.iter().enumerate() {
+                    let p = table.eval(black_box(rgbs[k % distinct]));
+                    acc += p.c0 + p.c1 + p.c2;
+                }
             }
-        }
-        black_box(acc);
-        best_lookup = best_lookup.min(t.elapsed().as_secs_f64() * 1e9 / (rounds * rgbs.len()) as f64);
+            black_box(acc);
+            best_lookup = best_lookup.min(t.elapsed().as_secs_f64() * 1e9 / (rounds * lambdas.len()) as f64);
 
-        let t = Instant::now();
-        let mut acc = 0.0f32;
-        for _ in 0..rounds {
-            for (rgb, l) in rgbs.iter().zip(&lambdas) {
-                let p = table.eval(black_box(*rgb));
-                acc += p.evaluate(l[0]) + p.evaluate(l[1]) + p.evaluate(l[2]) + p.evaluate(l[3]);
+            let t = Instant::now();
+            let mut acc = 0.0f32;
+            for _ in 0..rounds {
+                for (k, l) in lambdas.iter().enumerate() {
+                    let p = table.eval(black_box(rgbs[k % distinct]));
+                    acc += p.evaluate(l[0]) + p.evaluate(l[1]) + p.evaluate(l[2]) + p.evaluate(l[3]);
+                }
             }
+            black_box(acc);
+            best_full = best_full.min(t.elapsed().as_secs_f64() * 1e9 / (rounds * lambdas.len()) as f64);
         }
-        black_box(acc);
-        best_full = best_full.min(t.elapsed().as_secs_f64() * 1e9 / (rounds * rgbs.len()) as f64);
+        println!("{label}:");
+        println!("  RGB -> coefficients lookup:            {best_lookup:6.1} ns (best of 5)");
+        println!("  lookup + evaluation at 4 wavelengths:  {best_full:6.1} ns (best of 5; target < 20 ns)");
     }
-    println!("RGB -> coefficients lookup:            {best_lookup:6.1} ns (best of 5)");
-    println!("lookup + evaluation at 4 wavelengths:  {best_full:6.1} ns (best of 5; target < 20 ns)");
 }
