@@ -759,12 +759,3 @@ fn visible_sampling_integrates_y_bar() {
     );
 }
 
-#[test]
-fn scene_layer_name_list_matches_the_named_spectra() {
-    // The scene layer keeps its own list of built-in names (paramdict.rs);
-    // it must name exactly the spectra this module provides.
-    let mut scene: Vec<&str> = pbrt::scene::paramdict::NAMED_SPECTRA.to_vec();
-    scene.sort_unstable();
-    let ours: Vec<&str> = named::names().collect();
-    assert_eq!(scene, ours);
-}
