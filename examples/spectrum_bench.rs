@@ -35,7 +35,8 @@ fn main() {
 
     // Two access patterns: "scene" colours (64 distinct colours, as a scene's materials give,
     // so the table corners stay in cache) and "random" colours (4096 over the whole cube, so
-    // most lookups miss the caches: the table is 9.4 MB).
+    // most lookups miss the caches: the table is 9.4 MB). Both counts are powers of two, so the
+    // index is a mask, not a division.
     for (label, distinct) in [("scene colours (64 distinct)", 64usize), ("random colours (4096)", 4096)] {
         let rounds = 500 * 4096 / rgbs.len().min(4096);
         let mut best_lookup = f64::INFINITY;
@@ -45,7 +46,7 @@ fn main() {
             let mut acc = 0.0f32;
             for _ in 0..rounds {
                 for (k, _) in lambdas.iter().enumerate() {
-                    let p = table.eval(black_box(rgbs[k % distinct]));
+                    let p = table.eval(black_box(rgbs[k & (distinct - 1)]));
                     acc += p.c0 + p.c1 + p.c2;
                 }
             }
@@ -56,7 +57,7 @@ fn main() {
             let mut acc = 0.0f32;
             for _ in 0..rounds {
                 for (k, l) in lambdas.iter().enumerate() {
-                    let p = table.eval(black_box(rgbs[k % distinct]));
+                    let p = table.eval(black_box(rgbs[k & (distinct - 1)]));
                     acc += p.evaluate(l[0]) + p.evaluate(l[1]) + p.evaluate(l[2]) + p.evaluate(l[3]);
                 }
             }

@@ -393,3 +393,29 @@ fn cache_generates_loads_and_repairs() {
     assert_eq!(RgbToSpectrumTable::load(&path).unwrap(), a);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The indexed z-node search gives what pbrt-v4's FindInterval (a binary search) gives: the
+/// largest i in [0, res-2] with z_nodes[i] < z, or 0. Checked at every node, one ulp either
+/// side of it, the ends, and a dense sweep, for the resolutions the tests use.
+#[test]
+fn z_interval_matches_binary_search() {
+    for res in [2usize, 3, 5, 16, 64, 300] {
+        let z_nodes: Vec<f32> = (0..res)
+            .map(|i| {
+                let s = |x: f64| x * x * (3.0 - 2.0 * x);
+                s(s(i as f64 / (res - 1) as f64)) as f32
+            })
+            .collect();
+        let t = RgbToSpectrumTable::from_parts(Rgb2SpecGamut::Srgb, res, z_nodes.clone(), &vec![0.0; 9 * res * res * res])
+            .expect("table");
+        let reference = |z: f32| z_nodes[..res - 1].partition_point(|&n| n < z).saturating_sub(1);
+        let mut zs: Vec<f32> = vec![0.0, 1.0, f32::MIN_POSITIVE, 1.0 - f32::EPSILON];
+        for &n in &z_nodes {
+            zs.extend([n, n.next_up(), n.next_down()]);
+        }
+        zs.extend((0..=20_000).map(|k| k as f32 / 20_000.0));
+        for z in zs.into_iter().filter(|z| (0.0..=1.0).contains(z)) {
+            assert_eq!(t.z_interval(z), reference(z), "res {res}, z {z:e}");
+        }
+    }
+}

@@ -233,6 +233,27 @@ pub struct RgbToSpectrumTable {
     z_nodes: Vec<f32>,
     /// `[3][res][res][res]` triples of `c0, c1, c2`.
     coeffs: Vec<[f32; 3]>,
+    /// For each of [`Z_BINS`] equal bins of z, where the z-node search
+    /// starts (derived from `z_nodes`; see [`build_z_index`]).
+    z_index: Vec<u16>,
+}
+
+/// Bins of the z-node index: a power of two, so `z * Z_BINS` and the bin
+/// edges are exact in `f32`.
+const Z_BINS: usize = 1024;
+
+/// For bin `b` (z in `[b, b+1) / Z_BINS`), the largest `i <= res - 2` whose
+/// node lies below the bin's lower edge (0 if none): the search for z then
+/// only steps forward over the few nodes inside the bin, instead of a binary
+/// search whose every step waits on the previous load.
+fn build_z_index(z_nodes: &[f32]) -> Vec<u16> {
+    let last = z_nodes.len().saturating_sub(2);
+    (0..Z_BINS)
+        .map(|b| {
+            let lo = b as f32 / Z_BINS as f32;
+            z_nodes[..last + 1].partition_point(|&n| n < lo).saturating_sub(1) as u16
+        })
+        .collect()
 }
 
 fn read_u32(bytes: &[u8], at: usize) -> u32 {
@@ -258,11 +279,13 @@ impl RgbToSpectrumTable {
             return None;
         }
         let coeffs = coeffs.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let z_index = build_z_index(&z_nodes);
         Some(RgbToSpectrumTable {
             gamut,
             res,
             z_nodes,
             coeffs,
+            z_index,
         })
     }
 
@@ -374,11 +397,13 @@ impl RgbToSpectrumTable {
             }
             coeffs.push(c);
         }
+        let z_index = build_z_index(&z_nodes);
         Ok(RgbToSpectrumTable {
             gamut,
             res,
             z_nodes,
             coeffs,
+            z_index,
         })
     }
 
@@ -386,6 +411,19 @@ impl RgbToSpectrumTable {
     pub fn load(path: &Path) -> Result<Self, String> {
         let bytes = std::fs::read(path).map_err(|e| format!("{}: {}", path.display(), e))?;
         Self::from_bytes(&bytes).map_err(|e| format!("{}: {}", path.display(), e))
+    }
+
+    /// The largest `i` in `[0, res-2]` with `z_nodes[i] < z`, or 0 if there
+    /// is none (pbrt-v4 `FindInterval` over the z nodes), for z in [0, 1].
+    #[inline]
+    pub fn z_interval(&self, z: f32) -> usize {
+        let last = self.res - 2;
+        let bin = ((z * Z_BINS as f32) as usize).min(Z_BINS - 1);
+        let mut i = self.z_index.get(bin).map_or(0, |&i| i as usize).min(last);
+        while i < last && self.z_nodes[i + 1] < z {
+            i += 1;
+        }
+        i
     }
 
     /// The sigmoid polynomial for `rgb` (pbrt-v4 `RGBToSpectrumTable::operator()`):
@@ -423,10 +461,7 @@ impl RgbToSpectrumTable {
         let y = rgb[(maxc + 2) % 3] * scale / z;
         let xi = (x as usize).min(res - 2);
         let yi = (y as usize).min(res - 2);
-        // Largest i in [0, res-2] with z_nodes[i] < z (pbrt-v4 FindInterval).
-        let zi = self.z_nodes[..res - 1]
-            .partition_point(|&n| n < z)
-            .saturating_sub(1);
+        let zi = self.z_interval(z);
         let dx = x - xi as f32;
         let dy = y - yi as f32;
         let dz = (z - self.z_nodes[zi]) / (self.z_nodes[zi + 1] - self.z_nodes[zi]);
