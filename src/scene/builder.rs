@@ -345,6 +345,14 @@ impl BasicSceneBuilder {
         self.error_exit = true;
     }
 
+    /// The entity of an options-block directive (Film, Sampler, ...): its
+    /// parameters checked, and the directive checked to be before WorldBegin.
+    fn options_entity(&mut self, directive: &str, name: &str, params: ParsedParameterVector, loc: FileLoc) -> Result<SceneEntity> {
+        let dict = self.dict(params)?;
+        self.verify_options(directive, &loc)?;
+        Ok(SceneEntity::new(name, dict, Some(loc)))
+    }
+
     fn verify_options(&self, func: &str, loc: &FileLoc) -> Result<()> {
         if self.current_block == BlockState::World {
             return Err(SceneError::at(
@@ -726,53 +734,28 @@ impl ParserTarget for BasicSceneBuilder {
         Ok(())
     }
 
-    fn pixel_filter(
-        &mut self,
-        name: &str,
-        params: ParsedParameterVector,
-        loc: FileLoc,
-    ) -> Result<()> {
-        let dict = self.dict(params)?;
-        self.verify_options("PixelFilter", &loc)?;
-        self.scene.filter = SceneEntity::new(name, dict, Some(loc));
+    fn pixel_filter(&mut self, name: &str, params: ParsedParameterVector, loc: FileLoc) -> Result<()> {
+        self.scene.filter = self.options_entity("PixelFilter", name, params, loc)?;
         Ok(())
     }
 
     fn film(&mut self, name: &str, params: ParsedParameterVector, loc: FileLoc) -> Result<()> {
-        let dict = self.dict(params)?;
-        self.verify_options("Film", &loc)?;
-        self.scene.film = SceneEntity::new(name, dict, Some(loc));
+        self.scene.film = self.options_entity("Film", name, params, loc)?;
         Ok(())
     }
 
     fn sampler(&mut self, name: &str, params: ParsedParameterVector, loc: FileLoc) -> Result<()> {
-        let dict = self.dict(params)?;
-        self.verify_options("Sampler", &loc)?;
-        self.scene.sampler = SceneEntity::new(name, dict, Some(loc));
+        self.scene.sampler = self.options_entity("Sampler", name, params, loc)?;
         Ok(())
     }
 
-    fn accelerator(
-        &mut self,
-        name: &str,
-        params: ParsedParameterVector,
-        loc: FileLoc,
-    ) -> Result<()> {
-        let dict = self.dict(params)?;
-        self.verify_options("Accelerator", &loc)?;
-        self.scene.accelerator = SceneEntity::new(name, dict, Some(loc));
+    fn accelerator(&mut self, name: &str, params: ParsedParameterVector, loc: FileLoc) -> Result<()> {
+        self.scene.accelerator = self.options_entity("Accelerator", name, params, loc)?;
         Ok(())
     }
 
-    fn integrator(
-        &mut self,
-        name: &str,
-        params: ParsedParameterVector,
-        loc: FileLoc,
-    ) -> Result<()> {
-        let dict = self.dict(params)?;
-        self.verify_options("Integrator", &loc)?;
-        self.scene.integrator = SceneEntity::new(name, dict, Some(loc));
+    fn integrator(&mut self, name: &str, params: ParsedParameterVector, loc: FileLoc) -> Result<()> {
+        self.scene.integrator = self.options_entity("Integrator", name, params, loc)?;
         Ok(())
     }
 
