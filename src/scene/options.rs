@@ -38,12 +38,7 @@ pub enum LogLevel {
     Fatal,
 }
 
-/// Axis-aligned 2D bounds, `[min, max)`, as pbrt-v4's Bounds2f / Bounds2i.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bounds2<T> {
-    pub min: [T; 2],
-    pub max: [T; 2],
-}
+pub use crate::util::bounds::Bounds2;
 
 /// Every field of pbrt-v4's `PBRTOptions`, with its defaults.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,7 +1,8 @@
 //! Utilities shared by every layer: error reporting, argument parsing in
-//! pbrt-v4's style, float printing, file helpers and transforms.
+//! pbrt-v4's style, float printing, file helpers, bounds and transforms.
 
 pub mod args;
+pub mod bounds;
 pub mod error;
 pub mod file;
 pub mod float_fmt;
