@@ -1,4 +1,5 @@
 //! The logic of each binary, callable as a library.
 
+pub mod imgtool;
 pub mod pbrt;
 pub mod rgb2spec_opt;

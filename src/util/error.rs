@@ -122,3 +122,14 @@ impl Reporter {
         self.diagnostics.iter().filter(|d| d.severity == Severity::Error)
     }
 }
+
+/// Writes `Error: <msg>` as a line (pbrt-v4 `Error` without a location), for
+/// the tools that print to a stream of their own (`imgtool`, `plytool`, ...).
+pub fn print_error(w: &mut dyn std::io::Write, msg: &str) {
+    let _ = writeln!(w, "Error: {msg}");
+}
+
+/// Writes `Warning: <msg>` as a line (pbrt-v4 `Warning` without a location).
+pub fn print_warning(w: &mut dyn std::io::Write, msg: &str) {
+    let _ = writeln!(w, "Warning: {msg}");
+}

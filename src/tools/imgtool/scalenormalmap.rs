@@ -1,0 +1,9 @@
+//! `imgtool scalenormalmap` (pbrt-v4 `cmd/imgtool.cpp`, spec §1.2).
+
+use super::{Ctx, Failure, Usage};
+
+pub static USAGE: Usage = Usage { usage: "scalenormalmap [options]", description: "(being written)", options: "" };
+
+pub fn run(_args: &[String], _ctx: &mut Ctx) -> Result<i32, Failure> {
+    Err(Failure::Fatal("imgtool scalenormalmap: being written".into()))
+}
