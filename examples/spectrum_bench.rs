@@ -102,37 +102,36 @@ fn main() {
 
     // Two access patterns: "scene" colours (64 distinct colours, as a scene's materials give,
     // so the table corners stay in cache) and "random" colours (4096 over the whole cube, so
-    // most lookups miss the caches: the table is 9.4 MB). Both counts are powers of two, so the
-    // index is a mask, not a division.
+    // most lookups miss the caches: the table is 12.6 MB). Both counts are powers of two, so
+    // the index is a mask, not a division. Each figure is the best of 2000 runs of 4096
+    // lookups (about 0.1 ms each), so that a run the scheduler interrupts does not count: on
+    // a shared machine the best short run is the repeatable figure. The four-wavelength
+    // evaluation is `evaluate4`, which the RGB spectra's `sample` uses.
     for (label, distinct) in [("scene colours (64 distinct)", 64usize), ("random colours (4096)", 4096)] {
-        let rounds = 500 * 4096 / rgbs.len().min(4096);
         let mut best_lookup = f64::INFINITY;
         let mut best_full = f64::INFINITY;
-        for _ in 0..5 {
+        for _ in 0..2000 {
             let t = Instant::now();
             let mut acc = 0.0f32;
-            for _ in 0..rounds {
-                for (k, _) in lambdas.iter().enumerate() {
-                    let p = table.eval(black_box(rgbs[k & (distinct - 1)]));
-                    acc += p.c0 + p.c1 + p.c2;
-                }
+            for k in 0..lambdas.len() {
+                let p = table.eval(black_box(rgbs[k & (distinct - 1)]));
+                acc += p.c0 + p.c1 + p.c2;
             }
             black_box(acc);
-            best_lookup = best_lookup.min(t.elapsed().as_secs_f64() * 1e9 / (rounds * lambdas.len()) as f64);
+            best_lookup = best_lookup.min(t.elapsed().as_secs_f64() * 1e9 / lambdas.len() as f64);
 
             let t = Instant::now();
             let mut acc = 0.0f32;
-            for _ in 0..rounds {
-                for (k, l) in lambdas.iter().enumerate() {
-                    let p = table.eval(black_box(rgbs[k & (distinct - 1)]));
-                    acc += p.evaluate(l[0]) + p.evaluate(l[1]) + p.evaluate(l[2]) + p.evaluate(l[3]);
-                }
+            for (k, l) in lambdas.iter().enumerate() {
+                let p = table.eval(black_box(rgbs[k & (distinct - 1)]));
+                let v = p.evaluate4(*l);
+                acc += v[0] + v[1] + v[2] + v[3];
             }
             black_box(acc);
-            best_full = best_full.min(t.elapsed().as_secs_f64() * 1e9 / (rounds * lambdas.len()) as f64);
+            best_full = best_full.min(t.elapsed().as_secs_f64() * 1e9 / lambdas.len() as f64);
         }
         println!("{label}:");
-        println!("  RGB -> coefficients lookup:            {best_lookup:6.1} ns (best of 5)");
-        println!("  lookup + evaluation at 4 wavelengths:  {best_full:6.1} ns (best of 5; target < 20 ns)");
+        println!("  RGB -> coefficients lookup:            {best_lookup:6.1} ns");
+        println!("  lookup + evaluation at 4 wavelengths:  {best_full:6.1} ns (target < 20 ns)");
     }
 }

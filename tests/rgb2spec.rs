@@ -419,3 +419,86 @@ fn z_interval_matches_binary_search() {
         }
     }
 }
+
+/// The optimised lookup (one reciprocal, stepped z search, weighted corner sum) gives what
+/// pbrt-v4's formulation gives: x = c·(res-1)/z with a division per coordinate, a binary
+/// search for z, and three nested lerps, written out here from the table's own entries.
+/// Checked on random RGB, on ties between the largest components, on the faces of the
+/// cube and on out-of-range input (clamped). Tolerance: a few f32 ulps of the coefficients.
+#[test]
+fn lookup_matches_the_textbook_trilinear_formula() {
+    let t = srgb16();
+    let res = t.resolution();
+    let zn = t.z_nodes();
+    // Returns the coefficients and, per coefficient, the largest magnitude among the eight
+    // corners (the scale of the rounding error of any interpolation formula).
+    let reference = |rgb: [f32; 3]| -> ([f32; 3], [f32; 3]) {
+        let rgb = rgb.map(|v| if v >= 0.0 { v.min(1.0) } else { 0.0 });
+        if rgb[0] == rgb[1] && rgb[1] == rgb[2] {
+            let c2 = (rgb[0] - 0.5) / (rgb[0] * (1.0 - rgb[0])).sqrt();
+            return ([0.0, 0.0, c2], [0.0, 0.0, c2.abs()]);
+        }
+        let maxc = if rgb[0] > rgb[1] {
+            if rgb[0] > rgb[2] { 0 } else { 2 }
+        } else if rgb[1] > rgb[2] {
+            1
+        } else {
+            2
+        };
+        let z = rgb[maxc];
+        let x = rgb[(maxc + 1) % 3] * (res - 1) as f32 / z;
+        let y = rgb[(maxc + 2) % 3] * (res - 1) as f32 / z;
+        let xi = (x as usize).min(res - 2);
+        let yi = (y as usize).min(res - 2);
+        let zi = zn[..res - 1].partition_point(|&n| n < z).saturating_sub(1);
+        let (dx, dy) = (x - xi as f32, y - yi as f32);
+        let dz = (z - zn[zi]) / (zn[zi + 1] - zn[zi]);
+        let lerp = |t: f32, a: f32, b: f32| (1.0 - t) * a + t * b;
+        let co = |i: usize, ox: usize, oy: usize, oz: usize| t.entry(maxc, zi + oz, yi + oy, xi + ox).unwrap()[i];
+        let value = std::array::from_fn(|i| {
+            lerp(
+                dz,
+                lerp(dy, lerp(dx, co(i, 0, 0, 0), co(i, 1, 0, 0)), lerp(dx, co(i, 0, 1, 0), co(i, 1, 1, 0))),
+                lerp(dy, lerp(dx, co(i, 0, 0, 1), co(i, 1, 0, 1)), lerp(dx, co(i, 0, 1, 1), co(i, 1, 1, 1))),
+            )
+        });
+        let scale = std::array::from_fn(|i| {
+            (0..8).map(|k| co(i, k & 1, (k >> 1) & 1, k >> 2).abs()).fold(0.0f32, f32::max)
+        });
+        (value, scale)
+    };
+    let mut s = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let mut cases: Vec<[f32; 3]> = (0..20_000).map(|_| [next(), next(), next()]).collect();
+    for _ in 0..2000 {
+        let (a, b) = (next(), next() * 0.9);
+        cases.extend([[a, a, b], [a, b, a], [b, a, a], [1.0, b, a * b], [a, 0.0, b], [1.5, a, -0.25], [f32::NAN, a, b]]);
+    }
+    for rgb in cases {
+        let p = t.eval(rgb);
+        let got = [p.c0, p.c1, p.c2];
+        let (want, scale) = reference(rgb);
+        for i in 0..3 {
+            // x·((res-1)/z) against x·(res-1)/z moves dx by an ulp or two, which moves the
+            // result by that much of a corner difference; 16 ulps of the corners' scale.
+            let tol = 16.0 * f32::EPSILON * scale[i];
+            assert!(
+                (got[i] - want[i]).abs() <= tol,
+                "rgb {rgb:?}: coefficient {i} is {} but the textbook lookup gives {}",
+                got[i],
+                want[i]
+            );
+        }
+        // And the 4-wide evaluation agrees with the scalar one.
+        let l = [380.0 + 400.0 * next(), 450.0, 555.5, 829.0];
+        let v4 = p.evaluate4(l);
+        for k in 0..4 {
+            assert!((v4[k] - p.evaluate(l[k])).abs() <= 2e-7, "evaluate4 at {} nm", l[k]);
+        }
+    }
+}

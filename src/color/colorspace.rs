@@ -8,10 +8,13 @@
 //!
 //! The RGB-to-spectrum coefficient table of a space is an attachable slot:
 //! the standard spaces are created without one, and the renderer attaches
-//! the tables it loads (or builds) once at start-up with
+//! the tables of the spaces a scene uses with
+//! [`RgbColorSpace::load_rgb_to_spectrum_table`] (from the table cache,
+//! generated there on first use) or any table with
 //! [`RgbColorSpace::set_rgb_to_spectrum_table`]. Until then
 //! [`RgbColorSpace::to_rgb_coeffs`] and the spectrum constructors return
-//! `None`.
+//! `None`: loading is explicit, because generating a missing table takes
+//! seconds.
 
 use std::sync::{Arc, OnceLock};
 
@@ -357,6 +360,26 @@ impl RgbColorSpace {
             }
         }
         self.table.set(table)
+    }
+
+    /// Attaches and returns the renderer's table of a standard space (pbrt-v4
+    /// builds them into the binary; we load them from
+    /// [`rgb2spec::cache_dir`](super::rgb2spec::cache_dir), generating a
+    /// missing one there, see ARCHITECTURE.md). Returns the table already
+    /// attached if there is one. A space that is not one of the four
+    /// standard ones has no table of its own: attach one with
+    /// [`set_rgb_to_spectrum_table`](Self::set_rgb_to_spectrum_table).
+    pub fn load_rgb_to_spectrum_table(&self) -> Result<&'static RgbToSpectrumTable, String> {
+        if let Some(t) = self.rgb_to_spectrum_table() {
+            return Ok(t);
+        }
+        let Some(n) = self.named else {
+            return Err("this colour space has no standard RGB-to-spectrum table".into());
+        };
+        let t = RgbToSpectrumTable::for_color_space(n)?;
+        // Another thread may have attached the same table meanwhile.
+        let _ = self.table.set(t);
+        self.rgb_to_spectrum_table().ok_or_else(|| "RGB-to-spectrum table not attached".into())
     }
 
     pub fn rgb_to_spectrum_table(&self) -> Option<&'static RgbToSpectrumTable> {

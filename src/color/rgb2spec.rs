@@ -41,6 +41,7 @@
 //! format is 51 MB per table and takes rustc 30 s and 1.5 GB at opt-level 0,
 //! so there is no `--format rust`.
 
+use glam::Vec4;
 use std::fmt;
 use std::path::Path;
 
@@ -67,6 +68,24 @@ impl RgbSigmoidPolynomial {
         sigmoid(self.c2 + lambda * (self.c1 + lambda * self.c0))
     }
 
+    /// The values at four wavelengths at once (the renderer's
+    /// `SampledWavelengths`), as 4-lane vectors: one square root and one
+    /// division for all four. Agrees with [`evaluate`](Self::evaluate) to
+    /// within an ulp or two (the polynomial is evaluated in the same order;
+    /// `x / (2·sqrt(1 + x²))` as `0.5·x·(1/sqrt(1 + x²))`).
+    #[inline]
+    pub fn evaluate4(&self, lambda: [f32; 4]) -> [f32; 4] {
+        let l = Vec4::from_array(lambda);
+        let x = Vec4::splat(self.c2) + l * (Vec4::splat(self.c1) + l * Vec4::splat(self.c0));
+        // Beyond |x| = 1e9 the sigmoid is 0 or 1 in f32; clamping there also
+        // keeps x² finite, where pbrt-v4's formula gives 1/2 once x²
+        // overflows (|x| > 1.8e19) and NaN at ±∞.
+        let x = x.clamp(Vec4::splat(-1e9), Vec4::splat(1e9));
+        let root = Vec4::from_array((Vec4::ONE + x * x).to_array().map(f32::sqrt));
+        let s = Vec4::splat(0.5) + Vec4::splat(0.5) * x / root;
+        s.to_array()
+    }
+
     /// The maximum over 360..=830 nm: the larger end point, or the vertex of
     /// the quadratic when it lies inside the range (pbrt-v4 `MaxValue`).
     pub fn max_value(&self) -> f32 {
@@ -85,6 +104,9 @@ pub fn sigmoid(x: f32) -> f32 {
     if x.is_infinite() {
         return if x > 0.0 { 1.0 } else { 0.0 };
     }
+    // Past 1e9 the value is 0 or 1 in f32; clamping keeps x² finite (pbrt-v4
+    // returns 1/2 once x² overflows).
+    let x = x.clamp(-1e9, 1e9);
     0.5 + x / (2.0 * (1.0 + x * x).sqrt())
 }
 
@@ -231,29 +253,63 @@ pub struct RgbToSpectrumTable {
     gamut: Rgb2SpecGamut,
     res: usize,
     z_nodes: Vec<f32>,
-    /// `[3][res][res][res]` triples of `c0, c1, c2`.
-    coeffs: Vec<[f32; 3]>,
+    /// `[3][res][res][res]` entries `(c0, c1, c2, 0)`: padded to four
+    /// lanes so that the trilinear interpolation runs on SIMD vectors.
+    coeffs: Vec<Vec4>,
+    /// `1 / (z_nodes[i+1] - z_nodes[i])`, so the lookup does not divide
+    /// (0 for an empty interval, which [`z_interval`](Self::z_interval)
+    /// never returns).
+    inv_dz: Vec<f32>,
+    /// `res - 1` as a float (the lookup's scale).
+    scale: f32,
+    /// `res³`, the size of one slice.
+    stride_c: usize,
     /// For each of [`Z_BINS`] equal bins of z, where the z-node search
     /// starts (derived from `z_nodes`; see [`build_z_index`]).
     z_index: Vec<u16>,
+    /// Per bin of `z_index`, the [`Z_STEPS`] interior nodes after its start
+    /// (infinity past the last), so the stepped search is one load.
+    z_next: Vec<ZBin>,
+    /// Whether the stepped search covers every bin (else binary search).
+    z_stepped: bool,
 }
 
 /// Bins of the z-node index: a power of two, so `z * Z_BINS` and the bin
 /// edges are exact in `f32`.
-const Z_BINS: usize = 1024;
+const Z_BINS: usize = 2048;
 
-/// For bin `b` (z in `[b, b+1) / Z_BINS`), the largest `i <= res - 2` whose
-/// node lies below the bin's lower edge (0 if none): the search for z then
-/// only steps forward over the few nodes inside the bin, instead of a binary
-/// search whose every step waits on the previous load.
-fn build_z_index(z_nodes: &[f32]) -> Vec<u16> {
-    let last = z_nodes.len().saturating_sub(2);
-    (0..Z_BINS)
+/// How many nodes past its bin's start a z lookup may have to step over;
+/// the nodes of a table are checked against it when it is built.
+const Z_STEPS: usize = 4;
+
+/// One bin of the stepped z search: the nodes to compare z with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(16))]
+struct ZBin {
+    next: [f32; Z_STEPS],
+}
+
+/// For bin `b` (z in `[b, b+1) / Z_BINS`), how many of the interior nodes
+/// `z_nodes[1..=res-2]` lie below the bin's lower edge: the interval index
+/// for any z in the bin is that count plus the number of the next
+/// [`Z_STEPS`] nodes below z. Also returns whether `Z_STEPS` suffices for
+/// every bin (it does for the smoothstep-spaced nodes of `rgb2spec_opt`,
+/// whose densest bins, at the two ends, hold 4 nodes at resolution 64 with
+/// 2048 bins; with 1024 they would hold 5).
+fn build_z_index(z_nodes: &[f32]) -> (Vec<u16>, bool) {
+    let interior = &z_nodes[1..z_nodes.len() - 1];
+    let mut ok = true;
+    let index = (0..Z_BINS)
         .map(|b| {
             let lo = b as f32 / Z_BINS as f32;
-            z_nodes[..last + 1].partition_point(|&n| n < lo).saturating_sub(1) as u16
+            let hi = (b + 1) as f32 / Z_BINS as f32;
+            let below = interior.partition_point(|&n| n < lo);
+            let inside = interior.iter().filter(|&&n| n >= lo && (n < hi || b == Z_BINS - 1)).count();
+            ok &= inside <= Z_STEPS;
+            below as u16
         })
-        .collect()
+        .collect();
+    (index, ok)
 }
 
 fn read_u32(bytes: &[u8], at: usize) -> u32 {
@@ -278,15 +334,28 @@ impl RgbToSpectrumTable {
         if res < 2 || z_nodes.len() != res || coeffs.len() != 9 * res * res * res {
             return None;
         }
-        let coeffs = coeffs.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-        let z_index = build_z_index(&z_nodes);
-        Some(RgbToSpectrumTable {
-            gamut,
-            res,
-            z_nodes,
-            coeffs,
-            z_index,
-        })
+        let coeffs = coeffs.chunks_exact(3).map(|c| Vec4::new(c[0], c[1], c[2], 0.0)).collect();
+        Some(Self::assemble(gamut, res, z_nodes, coeffs))
+    }
+
+    fn assemble(gamut: Rgb2SpecGamut, res: usize, z_nodes: Vec<f32>, coeffs: Vec<Vec4>) -> Self {
+        let (z_index, z_stepped) = build_z_index(&z_nodes);
+        let interior = &z_nodes[1..res - 1];
+        let z_next = z_index
+            .iter()
+            .map(|&start| ZBin {
+                next: std::array::from_fn(|j| {
+                    interior.get(start as usize + j).copied().unwrap_or(f32::INFINITY)
+                }),
+            })
+            .collect();
+        let inv_dz = z_nodes
+            .windows(2)
+            .map(|w| if w[1] > w[0] { 1.0 / (w[1] - w[0]) } else { 0.0 })
+            .collect();
+        let scale = (res - 1) as f32;
+        let stride_c = res * res * res;
+        RgbToSpectrumTable { gamut, res, z_nodes, coeffs, inv_dz, scale, stride_c, z_index, z_next, z_stepped }
     }
 
     pub fn gamut(&self) -> Rgb2SpecGamut {
@@ -307,7 +376,7 @@ impl RgbToSpectrumTable {
         if maxc >= 3 || z >= r || y >= r || x >= r {
             return None;
         }
-        self.coeffs.get(((maxc * r + z) * r + y) * r + x).copied()
+        self.coeffs.get(((maxc * r + z) * r + y) * r + x).map(|c| [c.x, c.y, c.z])
     }
 
     /// The exact byte length of a file of resolution `res`.
@@ -326,7 +395,7 @@ impl RgbToSpectrumTable {
             out.extend_from_slice(&z.to_le_bytes());
         }
         for c in &self.coeffs {
-            for v in c {
+            for v in [c.x, c.y, c.z] {
                 out.extend_from_slice(&v.to_le_bytes());
             }
         }
@@ -395,16 +464,9 @@ impl RgbToSpectrumTable {
             if let Some(k) = c.iter().position(|v| !v.is_finite()) {
                 return Err(TableError::NonFinite { index: 3 * e + k });
             }
-            coeffs.push(c);
+            coeffs.push(Vec4::new(c[0], c[1], c[2], 0.0));
         }
-        let z_index = build_z_index(&z_nodes);
-        Ok(RgbToSpectrumTable {
-            gamut,
-            res,
-            z_nodes,
-            coeffs,
-            z_index,
-        })
+        Ok(Self::assemble(gamut, res, z_nodes, coeffs))
     }
 
     /// Reads and validates a table file; errors name the file.
@@ -418,12 +480,34 @@ impl RgbToSpectrumTable {
     #[inline]
     pub fn z_interval(&self, z: f32) -> usize {
         let last = self.res - 2;
-        let bin = ((z * Z_BINS as f32) as usize).min(Z_BINS - 1);
-        let mut i = self.z_index.get(bin).map_or(0, |&i| i as usize).min(last);
-        while i < last && self.z_nodes[i + 1] < z {
-            i += 1;
+        if self.z_stepped {
+            // z in [0, 1], so the product is in [0, Z_BINS] (NaN converts
+            // to 0). The Z_STEPS comparisons are independent loads, not a
+            // chain of dependent ones as in a binary search.
+            let bin = ((z * Z_BINS as f32) as i32).clamp(0, Z_BINS as i32 - 1) as usize;
+            debug_assert!(self.z_index.len() == Z_BINS && self.z_next.len() == Z_BINS);
+            // SAFETY: `z_index` and `z_next` have Z_BINS entries (built in
+            // `assemble`); each start is at most res - 2 (a count of the
+            // res - 2 interior nodes).
+            let steps: usize = unsafe {
+                let start = *self.z_index.get_unchecked(bin) as usize;
+                let n = &self.z_next.get_unchecked(bin).next;
+                start + n.iter().map(|&n| (n < z) as usize).sum::<usize>()
+            };
+            return steps.min(last);
         }
-        i
+        // Branch-free binary search over the interior nodes.
+        let n = &self.z_nodes;
+        let mut size = self.res as isize - 2;
+        let mut first: isize = 1;
+        while size > 0 {
+            let half = size >> 1;
+            let middle = first + half;
+            let below = n.get(middle as usize).is_some_and(|&v| v < z);
+            first = if below { middle + 1 } else { first };
+            size = if below { size - (half + 1) } else { half };
+        }
+        (first - 1).clamp(0, self.res as isize - 2) as usize
     }
 
     /// The sigmoid polynomial for `rgb` (pbrt-v4 `RGBToSpectrumTable::operator()`):
@@ -432,60 +516,83 @@ impl RgbToSpectrumTable {
     /// other two components (relative to the largest) and the brightness
     /// nodes. Components are clamped to [0, 1] (NaN to 0) instead of pbrt-v4's
     /// debug assertion, so the lookup never panics.
+    ///
+    /// Faster than pbrt-v4's own (`scripts/bench`): one division instead of
+    /// four (`x` and `y` use `(res-1)/z`, which differs from pbrt-v4's
+    /// `x·(res-1)/z` by at most an ulp; `dz` uses the stored reciprocal
+    /// interval widths), the z interval from a bin index instead of a binary
+    /// search, the largest component without branches, and the eight corners
+    /// interpolated as 4-lane vectors.
     #[inline]
     pub fn eval(&self, rgb: [f32; 3]) -> RgbSigmoidPolynomial {
         let c = |v: f32| if v >= 0.0 { v.min(1.0) } else { 0.0 };
-        let rgb = [c(rgb[0]), c(rgb[1]), c(rgb[2])];
-        if rgb[0] == rgb[1] && rgb[1] == rgb[2] {
-            return RgbSigmoidPolynomial::new(
-                0.0,
-                0.0,
-                (rgb[0] - 0.5) / (rgb[0] * (1.0 - rgb[0])).sqrt(),
-            );
+        let (r, g, b) = (c(rgb[0]), c(rgb[1]), c(rgb[2]));
+        if r == g && g == b {
+            return RgbSigmoidPolynomial::new(0.0, 0.0, (r - 0.5) / (r * (1.0 - r)).sqrt());
         }
-        let maxc = if rgb[0] > rgb[1] {
-            if rgb[0] > rgb[2] {
-                0
-            } else {
-                2
-            }
-        } else if rgb[1] > rgb[2] {
-            1
-        } else {
-            2
+        // pbrt-v4's choice, ties included: r if r > g and r > b; else g if
+        // g > b (and not r > g); else b. Then the other two in cyclic order,
+        // selected by index rather than by branches: which component is
+        // largest is unpredictable for a scene's colours.
+        let maxc: usize = if r > g { if r > b { 0 } else { 2 } } else if g > b { 1 } else { 2 };
+        // Bit masks, not a small array in memory: loading two components
+        // at once from one stored there stalls store-to-load forwarding.
+        let m = |c: usize| ((maxc == c) as u32).wrapping_neg();
+        let (m0, m1, m2) = (m(0), m(1), m(2));
+        let pick = |a: f32, b: f32, c: f32| {
+            f32::from_bits((a.to_bits() & m0) | (b.to_bits() & m1) | (c.to_bits() & m2))
         };
+        let (z, u, v) = (pick(r, g, b), pick(g, b, r), pick(b, r, g));
         let res = self.res;
-        let scale = (res - 1) as f32;
-        let z = rgb[maxc];
-        let x = rgb[(maxc + 1) % 3] * scale / z;
-        let y = rgb[(maxc + 2) % 3] * scale / z;
-        let xi = (x as usize).min(res - 2);
-        let yi = (y as usize).min(res - 2);
+        let k = self.scale / z;
+        let x = u * k;
+        let y = v * k;
+        // x, y are in [0, res - 1] (z > 0 is the largest component); the
+        // saturating i32 conversion (NaN to 0) and the clamp keep the
+        // indices in [0, res - 2] whatever happens to x and y.
+        let last = res as i32 - 2;
+        let xi = (x as i32).clamp(0, last);
+        let yi = (y as i32).clamp(0, last);
         let zi = self.z_interval(z);
         let dx = x - xi as f32;
         let dy = y - yi as f32;
-        let dz = (z - self.z_nodes[zi]) / (self.z_nodes[zi + 1] - self.z_nodes[zi]);
+        let (xi, yi) = (xi as usize, yi as usize);
         let stride_y = res;
         let stride_z = res * res;
-        let base = ((maxc * res + zi) * res + yi) * res + xi;
-        let co = |o: usize| self.coeffs[base + o];
-        let lerp = |t: f32, a: f32, b: f32| (1.0 - t) * a + t * b;
-        let mut out = [0.0f32; 3];
-        let (c000, c100, c010, c110) = (co(0), co(1), co(stride_y), co(stride_y + 1));
-        let (c001, c101, c011, c111) = (
-            co(stride_z),
-            co(stride_z + 1),
-            co(stride_z + stride_y),
-            co(stride_z + stride_y + 1),
-        );
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = lerp(
-                dz,
-                lerp(dy, lerp(dx, c000[i], c100[i]), lerp(dx, c010[i], c110[i])),
-                lerp(dy, lerp(dx, c001[i], c101[i]), lerp(dx, c011[i], c111[i])),
-            );
-        }
-        RgbSigmoidPolynomial::new(out[0], out[1], out[2])
+        // Independent products, not a Horner chain that waits on zi.
+        let base = maxc * self.stride_c + zi * stride_z + yi * stride_y + xi;
+        debug_assert!(zi <= res - 2 && base + stride_z + stride_y + 1 < self.coeffs.len());
+        // SAFETY: maxc <= 2 and xi, yi, zi <= res - 2, so the largest index
+        // read, base + stride_z + stride_y + 1, is at most 3·res³ - 1, and
+        // `coeffs` has 3·res³ entries, `z_nodes` res and `inv_dz` res - 1
+        // (checked when the table was built: `from_parts`, `from_bytes`).
+        let (z0, idz, corner) = unsafe {
+            let co = |o: usize| *self.coeffs.get_unchecked(base + o);
+            (
+                *self.z_nodes.get_unchecked(zi),
+                *self.inv_dz.get_unchecked(zi),
+                [
+                    co(0),
+                    co(1),
+                    co(stride_y),
+                    co(stride_y + 1),
+                    co(stride_z),
+                    co(stride_z + 1),
+                    co(stride_z + stride_y),
+                    co(stride_z + stride_y + 1),
+                ],
+            )
+        };
+        let dz = (z - z0) * idz;
+        // The eight trilinear weights are ready before the corners arrive,
+        // so the interpolation after the loads is one multiply and an adder
+        // tree rather than three dependent lerps.
+        let (ex, ey, ez) = (1.0 - dx, 1.0 - dy, 1.0 - dz);
+        let (w00, w10, w01, w11) = (ex * ey, dx * ey, ex * dy, dx * dy);
+        let lo = (corner[0] * w00 + corner[1] * w10) + (corner[2] * w01 + corner[3] * w11);
+        let hi = (corner[4] * w00 + corner[5] * w10) + (corner[6] * w01 + corner[7] * w11);
+        let out = lo * ez + hi * dz;
+        RgbSigmoidPolynomial::new(out.x, out.y, out.z)
     }
 }
 

@@ -307,7 +307,7 @@ impl RgbAlbedoSpectrum {
         self.rsp.evaluate(lambda)
     }
     pub fn sample(&self, lambda: &SampledWavelengths) -> SampledSpectrum {
-        SampledSpectrum::new(lambda.lambda().map(|l| self.rsp.evaluate(l)))
+        SampledSpectrum::new(self.rsp.evaluate4(*lambda.lambda()))
     }
     pub fn max_value(&self) -> f32 {
         self.rsp.max_value()
@@ -347,7 +347,7 @@ impl RgbUnboundedSpectrum {
         self.scale * self.rsp.evaluate(lambda)
     }
     pub fn sample(&self, lambda: &SampledWavelengths) -> SampledSpectrum {
-        SampledSpectrum::new(lambda.lambda().map(|l| self.eval(l)))
+        SampledSpectrum::new(self.rsp.evaluate4(*lambda.lambda()).map(|v| self.scale * v))
     }
     pub fn max_value(&self) -> f32 {
         self.scale * self.rsp.max_value()
@@ -381,7 +381,9 @@ impl RgbIlluminantSpectrum {
         self.scale * self.rsp.evaluate(lambda) * self.illuminant.eval(lambda)
     }
     pub fn sample(&self, lambda: &SampledWavelengths) -> SampledSpectrum {
-        SampledSpectrum::new(lambda.lambda().map(|l| self.eval(l)))
+        let l = lambda.lambda();
+        let s = self.rsp.evaluate4(*l);
+        SampledSpectrum::new(std::array::from_fn(|i| self.scale * s[i] * self.illuminant.eval(l[i])))
     }
     pub fn max_value(&self) -> f32 {
         self.scale * self.rsp.max_value() * self.illuminant.max_value()
