@@ -6,6 +6,7 @@
 pub mod color;
 pub mod image;
 pub mod mesh;
+pub mod samplers;
 pub mod scene;
 pub mod spectrum;
 pub mod tools;

@@ -19,8 +19,11 @@ use crate::color::{ColorEncoding, RgbColorSpace};
 use crate::util::bounds::Bounds2i;
 use crate::util::transform::Matrix4;
 
+pub mod colormap;
+pub mod flip;
 pub mod io;
 pub mod ops;
+pub mod sky;
 
 pub use io::{read, read_with_encoding, write, ImageAndMetadata, ImageError};
 

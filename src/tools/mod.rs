@@ -2,4 +2,5 @@
 
 pub mod imgtool;
 pub mod pbrt;
+pub mod pspec;
 pub mod rgb2spec_opt;

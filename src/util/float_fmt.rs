@@ -277,6 +277,110 @@ fn layout(s: &mut String, negative: bool, digits: &Digits) {
     }
 }
 
+/// C's `printf("%*.*g", width, precision, v)` for a `double` (C11
+/// §7.21.6.1, as glibc prints it), for output pbrt-v4 makes with plain
+/// `printf` (`imgtool info`'s statistics use `%12g`, its MSE `%g`).
+///
+/// With P the precision (6 when `None`, 1 when 0) and X the decimal
+/// exponent of `v` rounded to P significant digits: `%.(P−1−X)f` when
+/// `P > X ≥ −4`, else `%.(P−1)e` with a signed exponent of at least two
+/// digits; then trailing zeros of the fraction are removed, and the point
+/// with them. Infinities print as `inf`/`-inf`, NaN as `nan`, or `-nan`
+/// when its sign bit is set, as glibc does. The result is right-aligned
+/// in `width` columns. Rounding is exact (ties to even), like glibc's.
+pub fn printf_g(v: f64, width: usize, precision: Option<usize>) -> String {
+    let body = g_body(v, precision.unwrap_or(6).max(1));
+    format!("{:>width$}", body, width = width)
+}
+
+/// C's `printf("%.*f", precision, v)` for a `double`: Rust's fixed
+/// formatting rounds exactly as glibc does; only the spelling of
+/// infinities and NaN differs, and that is C's here.
+pub fn printf_f(v: f64, precision: usize) -> String {
+    if let Some(s) = non_finite_c(v) {
+        return s.to_string();
+    }
+    format!("{:.*}", precision, v)
+}
+
+fn non_finite_c(v: f64) -> Option<&'static str> {
+    if v.is_nan() {
+        Some(if v.is_sign_negative() { "-nan" } else { "nan" })
+    } else if v.is_infinite() {
+        Some(if v < 0.0 { "-inf" } else { "inf" })
+    } else {
+        None
+    }
+}
+
+fn g_body(v: f64, p: usize) -> String {
+    if let Some(s) = non_finite_c(v) {
+        return s.to_string();
+    }
+    // The exponent after rounding to p significant digits.
+    let e_form = format!("{:.*e}", p - 1, v);
+    let (mantissa, exp) = e_form.split_once('e').unwrap_or((e_form.as_str(), "0"));
+    let x: i64 = exp.parse().unwrap_or(0);
+    if (x < p as i64) && x >= -4 {
+        let f = format!("{:.*}", (p as i64 - 1 - x) as usize, v);
+        strip_fraction_zeros(&f).to_string()
+    } else {
+        let m = strip_fraction_zeros(mantissa);
+        let sign = if x < 0 { '-' } else { '+' };
+        format!("{}e{}{:02}", m, sign, x.unsigned_abs())
+    }
+}
+
+fn strip_fraction_zeros(s: &str) -> &str {
+    if !s.contains('.') {
+        return s;
+    }
+    s.trim_end_matches('0').trim_end_matches('.')
+}
+
+#[cfg(test)]
+mod printf_tests {
+    use super::*;
+
+    #[test]
+    fn g_matches_c() {
+        // Expected strings are C's (C11 7.21.6.1 rules, as printed by glibc).
+        let cases: &[(f64, &str)] = &[
+            (0.0, "0"),
+            (-0.0, "-0"),
+            (1.0, "1"),
+            (0.5, "0.5"),
+            (100.0, "100"),
+            (123456.0, "123456"),
+            (1234567.0, "1.23457e+06"),
+            (999999.5, "1e+06"),
+            (0.0001, "0.0001"),
+            (0.00001, "1e-05"),
+            (0.000123456789, "0.000123457"),
+            (1e100, "1e+100"),
+            (1.5e-300, "1.5e-300"),
+            (f64::INFINITY, "inf"),
+            (f64::NEG_INFINITY, "-inf"),
+            (3.14159265, "3.14159"),
+            (-2.5, "-2.5"),
+            (0.1f32 as f64, "0.1"),
+            (1e-5 * 9.999995, "0.0001"),
+        ];
+        for &(v, want) in cases {
+            assert_eq!(printf_g(v, 0, None), want, "{v:e}");
+        }
+        assert_eq!(printf_g(0.25, 12, None), "        0.25");
+        assert_eq!(printf_g(f64::NAN, 12, None).trim_start(), "nan");
+        assert_eq!(printf_g(-f64::NAN, 0, None), "-nan");
+        assert_eq!(printf_g(2.5, 0, Some(1)), "2");
+        assert_eq!(printf_g(3.5, 0, Some(0)), "4");
+        assert_eq!(printf_g(123.456, 0, Some(9)), "123.456");
+        assert_eq!(printf_f(1.005, 2), "1.00");
+        assert_eq!(printf_f(2.0, 2), "2.00");
+        assert_eq!(printf_f(f64::INFINITY, 2), "inf");
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
