@@ -88,3 +88,37 @@ mod tests {
         fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// The regular files in `prefix`'s folder whose names start with its file
+/// name part, as `folder/name` (just `name` for a prefix without a folder),
+/// sorted (pbrt-v4 `MatchingFilenames` in
+/// util/file.cpp; used by `imgtool average` and `imgtool error`).
+pub fn matching_filenames(prefix: &str) -> Result<Vec<String>, String> {
+    let base = Path::new(prefix);
+    let parent = base.parent().unwrap_or(Path::new(""));
+    // A prefix ending in '/' names a folder: every file in it matches.
+    let stem = if prefix.ends_with('/') {
+        String::new()
+    } else {
+        base.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+    };
+    let folder = if prefix.ends_with('/') { base } else { parent };
+    let dir = if folder.as_os_str().is_empty() { Path::new(".") } else { folder };
+    let entries = std::fs::read_dir(dir).map_err(|_| format!("{}: unable to open directory", folder.display()))?;
+    let mut names: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_type().map(|t| t.is_file()).unwrap_or(false))
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with(&stem).then(|| {
+                if folder.as_os_str().is_empty() {
+                    name
+                } else {
+                    PathBuf::from(folder).join(&name).display().to_string()
+                }
+            })
+        })
+        .collect();
+    names.sort();
+    Ok(names)
+}

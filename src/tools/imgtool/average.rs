@@ -18,10 +18,10 @@
 //! are reproducible.
 //!
 //! Also holds helpers the other commands of this group share:
-//! [`check_image_compatibility`] and [`matching_filenames`] (`splitn`),
+//! [`check_image_compatibility`] (`splitn`),
 //! [`read_image`] and [`write_image`] (every command here).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::{Ctx, Failure, Usage};
 use crate::color::{ColorEncoding, RgbColorSpace};
@@ -66,34 +66,6 @@ pub(super) fn write_image(
         let _ = writeln!(err, "{}", d.plain());
     }
     Ok(written?)
-}
-
-/// The regular files whose paths start with `base` (pbrt-v4
-/// `MatchingFilenames`), sorted by name. `Err` is pbrt-v4's message for a
-/// directory it cannot open.
-pub(super) fn matching_filenames(base: &str) -> Result<Vec<String>, String> {
-    // As pbrt-v4's filesystem::path: the last component is the prefix and
-    // what comes before it the directory.
-    let (dir, prefix) = match base.rfind('/') {
-        Some(i) => (&base[..i], &base[i + 1..]),
-        None => ("", base),
-    };
-    let read_dir = if dir.is_empty() { Path::new(".") } else { Path::new(dir) };
-    let entries = std::fs::read_dir(read_dir).map_err(|_| format!("{dir}: unable to open directory"))?;
-    let mut names: Vec<String> = Vec::new();
-    for entry in entries.flatten() {
-        let is_file = entry.file_type().map(|t| t.is_file()).unwrap_or(false);
-        let name = entry.file_name();
-        let name = name.to_string_lossy();
-        if is_file && name.as_bytes().starts_with(prefix.as_bytes()) {
-            names.push(name.into_owned());
-        }
-    }
-    names.sort();
-    Ok(names
-        .into_iter()
-        .map(|n| if dir.is_empty() { n } else { PathBuf::from(dir).join(n).to_string_lossy().into_owned() })
-        .collect())
 }
 
 /// Whether two images can be combined: same resolution, channel count,
@@ -164,7 +136,7 @@ pub fn run(argv: &[String], ctx: &mut Ctx) -> Result<i32, Failure> {
         return Err(Failure::Usage("must provide --outfile.".into()));
     }
 
-    let filenames = matching_filenames(&base).map_err(Failure::Fatal)?;
+    let filenames = crate::util::file::matching_filenames(&base).map_err(Failure::Fatal)?;
     if filenames.is_empty() {
         print_error(ctx.err, &format!("{base}: no matching filenames!"));
         return Ok(1);

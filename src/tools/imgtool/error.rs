@@ -29,7 +29,7 @@
 //! - Files are listed in name order (pbrt-v4 takes directory order).
 //! - `FLIP` is refused, as in pbrt-v4; use `imgtool diff --metric FLIP`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rayon::prelude::*;
 
@@ -80,39 +80,6 @@ impl ErrorMetric {
             ErrorMetric::Mrse => "MRSE",
         }
     }
-}
-
-/// The regular files in `prefix`'s folder whose names start with its file
-/// name part, as `folder/name` (just `name` for a prefix without a folder),
-/// sorted (pbrt-v4 `MatchingFilenames`).
-pub fn matching_filenames(prefix: &str) -> Result<Vec<String>, String> {
-    let base = Path::new(prefix);
-    let parent = base.parent().unwrap_or(Path::new(""));
-    // A prefix ending in '/' names a folder: every file in it matches.
-    let stem = if prefix.ends_with('/') {
-        String::new()
-    } else {
-        base.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
-    };
-    let folder = if prefix.ends_with('/') { base } else { parent };
-    let dir = if folder.as_os_str().is_empty() { Path::new(".") } else { folder };
-    let entries = std::fs::read_dir(dir).map_err(|_| format!("{}: unable to open directory", folder.display()))?;
-    let mut names: Vec<String> = entries
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_type().map(|t| t.is_file()).unwrap_or(false))
-        .filter_map(|e| {
-            let name = e.file_name().to_string_lossy().into_owned();
-            name.starts_with(&stem).then(|| {
-                if folder.as_os_str().is_empty() {
-                    name
-                } else {
-                    PathBuf::from(folder).join(&name).display().to_string()
-                }
-            })
-        })
-        .collect();
-    names.sort();
-    Ok(names)
 }
 
 /// Per-pixel, per-channel running mean and sum of squared deviations
@@ -174,7 +141,7 @@ pub fn run(argv: &[String], ctx: &mut Ctx) -> Result<i32, Failure> {
     let Some(metric) = ErrorMetric::from_name(&metric) else {
         return Err(Failure::Usage(format!("{metric}: --metric must be \"MAE\", \"MSE\", or \"MRSE\".")));
     };
-    let filenames = matching_filenames(&prefix).map_err(Failure::Fatal)?;
+    let filenames = crate::util::file::matching_filenames(&prefix).map_err(Failure::Fatal)?;
     if filenames.is_empty() {
         crate::util::error::print_error(ctx.err, &format!("{prefix}: no matching filenames!"));
         return Ok(1);
