@@ -143,10 +143,10 @@ fn sobol_first_points_match_published_values() {
         [0.875, 0.875, 0.125],
     ];
     for (a, e) in expect.iter().enumerate() {
-        for d in 0..3 {
+        for (d, &want) in e.iter().enumerate() {
             assert_eq!(
                 sobol_sample(a as u64, d, NoRandomizer),
-                e[d],
+                want,
                 "point {a} dimension {d}"
             );
         }
@@ -232,7 +232,7 @@ fn radical_inverse_matches_direct_computation() {
     let mut rng = Rng::with_sequence(7);
     for base_index in (0..30).chain([100, 500, 999]) {
         let b = PRIMES[base_index] as u64;
-        let mut check = |a: u64| {
+        let check = |a: u64| {
             let got = radical_inverse(base_index, a) as f64;
             let want = direct_radical_inverse(a, b, |_, d| d, 64);
             // pbrt-v4 forms b^-n by n float multiplications, each rounding.

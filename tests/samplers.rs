@@ -970,6 +970,32 @@ fn pspec_spectrum_matches_definition() {
     }
     // The centre is N.
     assert!((got[(res / 2) * res + res / 2] - 37.0).abs() < 1e-3);
+
+    // More points than one block of the transform: the blocks continue one
+    // sum, so the result is the same as the definition's.
+    let many = pspec::generate_points("sobol.owen", pspec::POINT_BLOCK as i32 * 2 + 77, 1).unwrap();
+    let res = 9usize;
+    let mut ps = pspec::PowerSpectrum::new(res);
+    ps.add_set(&many);
+    let got = ps.normalized();
+    let c = (res / 2) as f64;
+    for y in 0..res {
+        for x in 0..res {
+            let (wx, wy) = (x as f64 - c, y as f64 - c);
+            let (mut re, mut im) = (0.0f64, 0.0f64);
+            for p in &many {
+                let a = -2.0 * std::f64::consts::PI * (wx * p[0] as f64 + wy * p[1] as f64);
+                re += a.cos();
+                im += a.sin();
+            }
+            let want = (re * re + im * im) / many.len() as f64;
+            let g = got[y * res + x] as f64;
+            assert!(
+                (g - want).abs() <= 1e-3 * want.max(1.0),
+                "({x}, {y}): {g} vs {want}"
+            );
+        }
+    }
 }
 
 /// White noise has expected power exactly 1 at every nonzero integer

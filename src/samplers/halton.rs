@@ -130,10 +130,9 @@ impl HaltonSampler {
                 p[1].rem_euclid(MAX_HALTON_RESOLUTION),
             ];
             let mut index = 0u64;
-            for i in 0..2 {
+            for (i, &pm_i) in pm.iter().enumerate() {
                 let base = if i == 0 { 2 } else { 3 };
-                let dim_offset =
-                    inverse_radical_inverse(pm[i] as u64, base, self.base_exponents[i]);
+                let dim_offset = inverse_radical_inverse(pm_i as u64, base, self.base_exponents[i]);
                 index = index.wrapping_add(
                     dim_offset
                         .wrapping_mul((sample_stride / self.base_scales[i]) as u64)

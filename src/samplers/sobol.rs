@@ -160,14 +160,7 @@ impl SobolSampler {
         ];
         for (dim, v) in u.iter_mut().enumerate() {
             // pbrt-v4's Clamp(u * scale - pixel, 0, OneMinusEpsilon).
-            let t = *v * self.scale as f32 - self.pixel[dim] as f32;
-            *v = if t < 0.0 {
-                0.0
-            } else if t > ONE_MINUS_EPSILON {
-                ONE_MINUS_EPSILON
-            } else {
-                t
-            };
+            *v = (*v * self.scale as f32 - self.pixel[dim] as f32).clamp(0.0, ONE_MINUS_EPSILON);
         }
         u
     }

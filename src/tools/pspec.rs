@@ -31,7 +31,8 @@
 //! * A partial point set at the end of stdin is an error once it has one
 //!   point (pbrt-v4: two); `cwd.pts` files are read in name order (pbrt-v4:
 //!   directory order) and its error names the right pattern.
-//! * Bad values (`--npoints 0`, a resolution above 32767) are errors.
+//! * Bad values (`--npoints 0`, a resolution above 8191, `--nsets 0` with a
+//!   generated source, which pbrt-v4 would loop on forever) are errors.
 //!
 //! Everything else follows pbrt-v4: each set `i` is generated with seed
 //! `MixBits(i)` (as a 32-bit `int`), with pbrt-v4's point constructions, so
@@ -53,8 +54,9 @@ use crate::util::lowdiscrepancy::{
 use crate::util::pmj02::{get_pmj02bn_sample, N_PMJ02BN_SAMPLES, N_PMJ02BN_SETS};
 use crate::util::rng::Rng;
 
-/// The largest `--resolution` accepted (the spectrum takes res² floats).
-pub const MAX_RESOLUTION: i32 = 32767;
+/// The largest `--resolution` accepted (the spectrum takes 16 bytes per
+/// frequency while it is computed: 1 GB at this size).
+pub const MAX_RESOLUTION: i32 = 8191;
 
 const USAGE: &str = r#"usage: pspec <sampler> [<options...>]
 
@@ -287,6 +289,8 @@ pub fn generate_points(name: &str, n_points: i32, set_index: i32) -> Result<Vec<
 const CHUNK: usize = 64;
 /// Frequency rows per task.
 const ROWS: usize = 8;
+/// Points transformed together (bounds the per-axis tables' memory).
+pub const POINT_BLOCK: usize = 2048;
 
 /// The power spectrum accumulated over point sets (`res` × `res`, row-major,
 /// frequency (x - res/2, y - res/2) at pixel (x, y)).
@@ -341,52 +345,75 @@ impl PowerSpectrum {
     }
 
     /// Adds one point set's |F|², in parallel over the current rayon pool.
+    /// Points are taken [`POINT_BLOCK`] at a time, so memory stays at the
+    /// transform (res² complex values) plus one block's tables; each
+    /// frequency still sums its terms in point order.
     pub fn add_set(&mut self, points: &[[f32; 2]]) {
         use rayon::prelude::*;
         let res = self.res;
-        let n = points.len();
-        self.n_points += n as u64;
+        self.n_points += points.len() as u64;
         self.n_sets += 1;
-        if n == 0 {
+        if points.is_empty() {
             return;
         }
         let padded = res.div_ceil(CHUNK) * CHUNK;
-        // ex[p][x] for the x axis (row per point, padded), ey[y][p].
-        let mut ex_re = vec![0.0f32; n * padded];
-        let mut ex_im = vec![0.0f32; n * padded];
-        ex_re
-            .par_chunks_mut(padded)
-            .zip(ex_im.par_chunks_mut(padded))
-            .zip(points.par_iter())
-            .for_each(|((re, im), p)| axis_factors(p[0], res, padded, re, im));
-        let mut ey_re = vec![0.0f32; res * n];
-        let mut ey_im = vec![0.0f32; res * n];
-        {
-            let mut t_re = vec![0.0f32; n * padded];
-            let mut t_im = vec![0.0f32; n * padded];
-            t_re.par_chunks_mut(padded)
-                .zip(t_im.par_chunks_mut(padded))
-                .zip(points.par_iter())
-                .for_each(|((re, im), p)| axis_factors(p[1], res, padded, re, im));
-            ey_re
-                .par_chunks_mut(n)
-                .zip(ey_im.par_chunks_mut(n))
+        // The transform F, row-major over (y, x), carried across blocks.
+        let mut f_re = vec![0.0f32; res * res];
+        let mut f_im = vec![0.0f32; res * res];
+        for block in points.chunks(POINT_BLOCK) {
+            let n = block.len();
+            // ex[p][x] for the x axis (one padded row per point), ey[y][p].
+            let mut ex_re = vec![0.0f32; n * padded];
+            let mut ex_im = vec![0.0f32; n * padded];
+            ex_re
+                .par_chunks_mut(padded)
+                .zip(ex_im.par_chunks_mut(padded))
+                .zip(block.par_iter())
+                .for_each(|((re, im), p)| axis_factors(p[0], res, padded, re, im));
+            let mut ey_re = vec![0.0f32; res * n];
+            let mut ey_im = vec![0.0f32; res * n];
+            {
+                let mut t_re = vec![0.0f32; n * padded];
+                let mut t_im = vec![0.0f32; n * padded];
+                t_re.par_chunks_mut(padded)
+                    .zip(t_im.par_chunks_mut(padded))
+                    .zip(block.par_iter())
+                    .for_each(|((re, im), p)| axis_factors(p[1], res, padded, re, im));
+                ey_re
+                    .par_chunks_mut(n)
+                    .zip(ey_im.par_chunks_mut(n))
+                    .enumerate()
+                    .for_each(|(y, (re, im))| {
+                        for p in 0..n {
+                            re[p] = t_re[p * padded + y];
+                            im[p] = t_im[p * padded + y];
+                        }
+                    });
+            }
+            let tables = Tables {
+                ex_re: &ex_re,
+                ex_im: &ex_im,
+                ey_re: &ey_re,
+                ey_im: &ey_im,
+                n,
+                res,
+                padded,
+            };
+            f_re.par_chunks_mut(ROWS * res)
+                .zip(f_im.par_chunks_mut(ROWS * res))
                 .enumerate()
-                .for_each(|(y, (re, im))| {
-                    for p in 0..n {
-                        re[p] = t_re[p * padded + y];
-                        im[p] = t_im[p * padded + y];
-                    }
+                .for_each(|(row_block, (fr, fi))| {
+                    accumulate_rows(&tables, row_block * ROWS, fr, fi)
                 });
         }
-        let (ex_re, ex_im, ey_re, ey_im) = (&ex_re[..], &ex_im[..], &ey_re[..], &ey_im[..]);
         self.sum
-            .par_chunks_mut(ROWS * res)
-            .enumerate()
-            .for_each(|(block, out)| {
-                let y0 = block * ROWS;
-                let rows = out.len() / res;
-                rows_power(ex_re, ex_im, ey_re, ey_im, n, res, padded, y0, rows, out);
+            .par_chunks_mut(res)
+            .zip(f_re.par_chunks(res).zip(f_im.par_chunks(res)))
+            .for_each(|(out, (re, im))| {
+                for ((o, &r), &i) in out.iter_mut().zip(re).zip(im) {
+                    let (r, i) = (r as f64, i as f64);
+                    *o += r * r + i * i;
+                }
             });
     }
 
@@ -402,76 +429,58 @@ impl PowerSpectrum {
     }
 }
 
-/// |F|² for frequency rows y0..y0+rows, added to `out` (rows × res).
-#[allow(clippy::too_many_arguments)]
-fn rows_power(
-    ex_re: &[f32],
-    ex_im: &[f32],
-    ey_re: &[f32],
-    ey_im: &[f32],
+/// One block of points' per-axis factors.
+struct Tables<'a> {
+    ex_re: &'a [f32],
+    ex_im: &'a [f32],
+    ey_re: &'a [f32],
+    ey_im: &'a [f32],
     n: usize,
     res: usize,
     padded: usize,
-    y0: usize,
-    rows: usize,
-    out: &mut [f64],
-) {
+}
+
+/// Adds the block's terms to F for rows y0.. (as many as `f_re` holds).
+fn accumulate_rows(t: &Tables, y0: usize, f_re: &mut [f32], f_im: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above). The
             // kernel does the same separately rounded multiplies and adds
-            // either way (no FMA), so results are identical.
-            unsafe { rows_power_avx2(ex_re, ex_im, ey_re, ey_im, n, res, padded, y0, rows, out) };
+            // either way (no FMA), so the results are identical.
+            unsafe { accumulate_rows_avx2(t, y0, f_re, f_im) };
             return;
         }
     }
-    rows_power_generic(ex_re, ex_im, ey_re, ey_im, n, res, padded, y0, rows, out);
+    accumulate_rows_generic(t, y0, f_re, f_im);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn rows_power_avx2(
-    ex_re: &[f32],
-    ex_im: &[f32],
-    ey_re: &[f32],
-    ey_im: &[f32],
-    n: usize,
-    res: usize,
-    padded: usize,
-    y0: usize,
-    rows: usize,
-    out: &mut [f64],
-) {
-    rows_power_generic(ex_re, ex_im, ey_re, ey_im, n, res, padded, y0, rows, out);
+unsafe fn accumulate_rows_avx2(t: &Tables, y0: usize, f_re: &mut [f32], f_im: &mut [f32]) {
+    accumulate_rows_generic(t, y0, f_re, f_im);
 }
 
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn rows_power_generic(
-    ex_re: &[f32],
-    ex_im: &[f32],
-    ey_re: &[f32],
-    ey_im: &[f32],
-    n: usize,
-    res: usize,
-    padded: usize,
-    y0: usize,
-    rows: usize,
-    out: &mut [f64],
-) {
+fn accumulate_rows_generic(t: &Tables, y0: usize, f_re: &mut [f32], f_im: &mut [f32]) {
     // ROWS × CHUNK complex accumulators stay in L1 while the points stream
     // by; each accumulator sums the points in order.
-    let rows = rows.min(ROWS);
+    let (n, res, padded) = (t.n, t.res, t.padded);
+    let rows = (f_re.len() / res).min(ROWS);
     let mut a = [0.0f32; ROWS];
     let mut b = [0.0f32; ROWS];
     for x0 in (0..res).step_by(CHUNK) {
+        let width = CHUNK.min(res - x0);
         let mut acc_re = [[0.0f32; CHUNK]; ROWS];
         let mut acc_im = [[0.0f32; CHUNK]; ROWS];
+        for r in 0..rows {
+            acc_re[r][..width].copy_from_slice(&f_re[r * res + x0..r * res + x0 + width]);
+            acc_im[r][..width].copy_from_slice(&f_im[r * res + x0..r * res + x0 + width]);
+        }
         for p in 0..n {
             let o = p * padded + x0;
-            let (Some(xr), Some(xi)) = (ex_re.get(o..o + CHUNK), ex_im.get(o..o + CHUNK)) else {
+            let (Some(xr), Some(xi)) = (t.ex_re.get(o..o + CHUNK), t.ex_im.get(o..o + CHUNK))
+            else {
                 continue;
             };
             let (Ok(xr), Ok(xi)) = (<&[f32; CHUNK]>::try_from(xr), <&[f32; CHUNK]>::try_from(xi))
@@ -480,12 +489,12 @@ fn rows_power_generic(
             };
             for r in 0..ROWS {
                 a[r] = if r < rows {
-                    ey_re[(y0 + r) * n + p]
+                    t.ey_re[(y0 + r) * n + p]
                 } else {
                     0.0
                 };
                 b[r] = if r < rows {
-                    ey_im[(y0 + r) * n + p]
+                    t.ey_im[(y0 + r) * n + p]
                 } else {
                     0.0
                 };
@@ -499,13 +508,9 @@ fn rows_power_generic(
                 }
             }
         }
-        let width = CHUNK.min(res - x0);
         for r in 0..rows {
-            let row = &mut out[r * res + x0..r * res + x0 + width];
-            for (c, o) in row.iter_mut().enumerate() {
-                let (re, im) = (acc_re[r][c] as f64, acc_im[r][c] as f64);
-                *o += re * re + im * im;
-            }
+            f_re[r * res + x0..r * res + x0 + width].copy_from_slice(&acc_re[r][..width]);
+            f_im[r * res + x0..r * res + x0 + width].copy_from_slice(&acc_im[r][..width]);
         }
     }
 }
@@ -665,18 +670,16 @@ impl Input<'_> {
     }
 }
 
-/// The files `pts-*` in `dir`, in name order.
+/// The files `pts-*` in `dir`, in name order (named as pbrt-v4 names
+/// them, `pts-...`, when `dir` is the current directory).
 fn matching_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let rd = std::fs::read_dir(dir)
-        .map_err(|_| format!("{}: unable to open directory", dir.display()))?;
-    let mut files: Vec<PathBuf> = rd
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_type().map(|t| t.is_file()).unwrap_or(false))
-        .filter(|e| e.file_name().to_string_lossy().starts_with("pts-"))
-        .map(|e| e.path())
-        .collect();
-    files.sort();
-    Ok(files)
+    let prefix = if dir == Path::new(".") {
+        "pts-".to_string()
+    } else {
+        format!("{}/pts-", dir.display())
+    };
+    crate::util::file::matching_filenames(&prefix)
+        .map(|v| v.into_iter().map(PathBuf::from).collect())
 }
 
 // ---- the command ----------------------------------------------------------
@@ -854,10 +857,7 @@ pub fn compute(
     let progress = progress_bar(n_sets);
     let mut spectrum = PowerSpectrum::new(res);
     let mut set_index = 0i32;
-    loop {
-        let Some(points) = input.next_set(n, set_index, err)? else {
-            break;
-        };
+    while let Some(points) = input.next_set(n, set_index, err)? {
         spectrum.add_set(&points);
         set_index += 1;
         progress.inc(1);
@@ -940,8 +940,7 @@ pub fn run(args: &[String], stdin: &mut dyn Read, err: &mut dyn Write, cwd: &Pat
 
 /// The `pspec` command line (`args` without the program name).
 pub fn main(args: Vec<String>) -> i32 {
-    let cwd = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
     let mut stdin = std::io::stdin().lock();
     let mut stderr = std::io::stderr();
-    run(&args, &mut stdin, &mut stderr, &cwd)
+    run(&args, &mut stdin, &mut stderr, Path::new("."))
 }

@@ -228,7 +228,7 @@ impl Generator {
             self.collect_y(cx, cy, k / 2, &mut ys);
         } else {
             self.collect_x(cx, cy / 2, (k - 1) / 2, &mut xs);
-            self.collect_y(cx / 2, cy, (k + 1) / 2, &mut ys);
+            self.collect_y(cx / 2, cy, k.div_ceil(2), &mut ys);
         }
         // The construction always leaves a valid stratum (Christensen et
         // al. 2018, §5); tests/lowdiscrepancy.rs checks every set.

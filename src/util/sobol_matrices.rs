@@ -332,9 +332,9 @@ mod tests {
                 let low = low & ((1u64 << (2 * m)) - 1);
                 let x = (low & ((1 << m) - 1)).reverse_bits() >> (64 - m);
                 let mut v = 0u32;
-                for c in 0..2 * m {
+                for (c, col) in c1.iter().enumerate().take(2 * m) {
                     if (low >> c) & 1 != 0 {
-                        v ^= c1[c];
+                        v ^= col;
                     }
                 }
                 let cell = (x << m) | (v >> (32 - m)) as u64;
