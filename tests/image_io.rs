@@ -838,3 +838,57 @@ fn hostile_headers_do_not_allocate_what_they_declare() {
     assert!(decode(&exr, Path::new("big.exr"), None, &mut rep).is_err());
     let _ = Severity::Warning;
 }
+
+/// The direct scan-line reader (no, ZIPS and ZIP compression) against files the `exr`
+/// crate writes on its own: every value of several channels, half and float, both line
+/// orders, a data window away from the origin, sizes that leave a partial last block,
+/// and noisy data (chunks that deflate) beside flat data (chunks that shrink a lot).
+#[test]
+fn exr_scanline_reader_matches_an_independent_writer() {
+    use exr::prelude::*;
+    let d = tmpdir("exr-scan");
+    let (w, h) = (37usize, 41usize);
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let noisy: Vec<f32> = (0..w * h).map(|_| next() * 8.0 - 2.0).collect();
+    let flat: Vec<f32> = (0..w * h).map(|i| (i / w) as f32 * 0.5).collect();
+    for compression in [Compression::Uncompressed, Compression::ZIP1, Compression::ZIP16] {
+        for line_order in [LineOrder::Increasing, LineOrder::Decreasing] {
+            for half in [false, true] {
+                let samples = |v: &[f32]| {
+                    if half {
+                        FlatSamples::F16(v.iter().map(|&x| f16::from_f32(x)).collect())
+                    } else {
+                        FlatSamples::F32(v.to_vec())
+                    }
+                };
+                let ch = AnyChannels::sort(SmallVec::from_vec(vec![
+                    AnyChannel::new("A", samples(&flat)),
+                    AnyChannel::new("B", samples(&noisy)),
+                    AnyChannel::new("C", samples(&noisy.iter().map(|x| -x).collect::<Vec<_>>())),
+                ]));
+                let mut la = LayerAttributes::default();
+                la.layer_position = Vec2(5, -7);
+                let enc = Encoding { compression, blocks: Blocks::ScanLines, line_order };
+                let path = d.join(format!("{compression:?}-{line_order:?}-{half}.exr"));
+                Image::from_layer(Layer::new((w, h), la, enc, ch)).write().to_file(&path).unwrap();
+                let r = read_reporting(&path, None, &mut Reporter::silent()).unwrap();
+                let rounded = |v: &[f32]| -> Vec<f32> {
+                    v.iter().map(|&x| if half { f16::from_f32(x).to_f32() } else { x }).collect()
+                };
+                let what = format!("{compression:?} {line_order:?} half={half}");
+                assert_eq!(r.image.channel_names(), ["A", "B", "C"], "{what}");
+                assert_eq!(channel_of(&r.image, "A"), rounded(&flat), "{what}");
+                assert_eq!(channel_of(&r.image, "B"), rounded(&noisy), "{what}");
+                let neg: Vec<f32> = noisy.iter().map(|x| -x).collect();
+                assert_eq!(channel_of(&r.image, "C"), rounded(&neg), "{what}");
+                assert_eq!(r.metadata.pixel_bounds, Some(Bounds2i::new([5, -7], [5 + w as i32, -7 + h as i32])), "{what}");
+            }
+        }
+    }
+}

@@ -1,5 +1,9 @@
-//! OpenEXR (pbrt-v4 `ReadEXR` / `Image::WriteEXR`, spec §4): read through
-//! the `exr` crate, written by our own encoder.
+//! OpenEXR (pbrt-v4 `ReadEXR` / `Image::WriteEXR`, spec §4): headers read
+//! by the `exr` crate; the pixels of single-part scan-line files with no,
+//! ZIPS or ZIP compression (pbrt-v4's output and most renders) decoded by
+//! our own parallel chunk reader straight into the interleaved buffer
+//! (`read_scanlines_fast`), everything else by the crate; written by our own
+//! encoder.
 //!
 //! Reading takes the first part of the file, largest resolution level, all
 //! channels in file order (EXR keeps them sorted by name, so this is the
@@ -155,76 +159,21 @@ pub(super) fn read(bytes: &[u8], name: &str, reporter: &mut Reporter) -> Result<
         ));
     }
 
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_buffered(std::io::Cursor::new(bytes))
-        .map_err(|e| exr_error(name, e))?;
-    let layer = &image.layer_data;
-    let (w, h) = (layer.size.0, layer.size.1);
     let res = [w as i32, h as i32];
-    let channels = &layer.channel_data.list;
-    let names: Vec<String> = channels.iter().map(|c| string(&c.name)).collect();
+    let names: Vec<String> = header.channels.list.iter().map(|c| string(&c.name)).collect();
     let name_refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
-    let nc = channels.len();
-    let npix = w * h;
-    for c in channels {
-        let len = match &c.sample_data {
-            FlatSamples::F16(v) => v.len(),
-            FlatSamples::F32(v) => v.len(),
-            FlatSamples::U32(v) => v.len(),
-        };
-        if len != npix {
-            return Err(ImageError::format(
-                name,
-                format!("channel \"{}\" has {len} samples, expected {npix}", c.name),
-            ));
-        }
-    }
-    let out = match sample_type {
-        SampleType::F16 => {
-            let planes: Vec<&[f16]> = channels
-                .iter()
-                .filter_map(|c| match &c.sample_data {
-                    FlatSamples::F16(v) => Some(v.as_slice()),
-                    _ => None,
-                })
-                .collect();
-            if planes.len() != nc {
-                return Err(ImageError::format(
-                    name,
-                    "images with multiple channel types are not supported",
-                ));
-            }
-            Image::from_f16(interleave(&planes, w, h), res, &name_refs)
-        }
-        _ => {
-            let planes: Vec<&[f32]> = channels
-                .iter()
-                .filter_map(|c| match &c.sample_data {
-                    FlatSamples::F32(v) => Some(v.as_slice()),
-                    _ => None,
-                })
-                .collect();
-            if planes.len() != nc {
-                return Err(ImageError::format(
-                    name,
-                    "images with multiple channel types are not supported",
-                ));
-            }
-            Image::from_f32(interleave(&planes, w, h), res, &name_refs)
-        }
+    let out = match read_scanlines_fast(bytes, &meta, name) {
+        Some(Ok(pixels)) => pixels.into_image(res, &name_refs),
+        Some(Err(e)) => return Err(e),
+        None => read_pixels_with_crate(bytes, name, sample_type)?.into_image(res, &name_refs),
     };
     let Some(out) = out else {
         return Err(ImageError::format(name, "pixel data does not match the resolution"));
     };
-
     let mut md = ImageMetadata::default();
-    let la = &layer.attributes;
-    let others = la.other.iter().chain(image.attributes.other.iter());
+    let la = &header.own_attributes;
+    let ia = &header.shared_attributes;
+    let others = la.other.iter().chain(ia.other.iter());
     for (key, value) in others {
         let key = string(key);
         match (key.as_str(), value) {
@@ -256,12 +205,12 @@ pub(super) fn read(bytes: &[u8], name: &str, reporter: &mut Reporter) -> Result<
         [pos.0, pos.1],
         [pos.0.saturating_add(res[0]), pos.1.saturating_add(res[1])],
     ));
-    let dw = image.attributes.display_window.size;
+    let dw = ia.display_window.size;
     md.full_resolution = Some([
         i32::try_from(dw.0).unwrap_or(i32::MAX),
         i32::try_from(dw.1).unwrap_or(i32::MAX),
     ]);
-    if let Some(c) = &image.attributes.chromaticities {
+    if let Some(c) = &ia.chromaticities {
         let xy = |v: Vec2<f32>| [v.0, v.1];
         md.color_space = Some(
             match RgbColorSpace::lookup(xy(c.red), xy(c.green), xy(c.blue), xy(c.white)) {
@@ -290,6 +239,247 @@ pub(super) fn read(bytes: &[u8], name: &str, reporter: &mut Reporter) -> Result<
         image: out,
         metadata: md,
     })
+}
+
+/// Decoded pixels, interleaved in file channel order.
+enum Pixels {
+    Half(Vec<f16>),
+    Float(Vec<f32>),
+}
+
+impl Pixels {
+    fn into_image(self, res: [i32; 2], names: &[&str]) -> Option<Image> {
+        match self {
+            Pixels::Half(v) => Image::from_f16(v, res, names),
+            Pixels::Float(v) => Image::from_f32(v, res, names),
+        }
+    }
+}
+
+/// The general reader: the `exr` crate decodes every compression and layout;
+/// its planar channels are interleaved afterwards.
+fn read_pixels_with_crate(bytes: &[u8], name: &str, sample_type: SampleType) -> Result<Pixels, ImageError> {
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| exr_error(name, e))?;
+    let layer = &image.layer_data;
+    let (w, h) = (layer.size.0, layer.size.1);
+    let channels = &layer.channel_data.list;
+    let nc = channels.len();
+    let npix = w * h;
+    for c in channels {
+        let len = match &c.sample_data {
+            FlatSamples::F16(v) => v.len(),
+            FlatSamples::F32(v) => v.len(),
+            FlatSamples::U32(v) => v.len(),
+        };
+        if len != npix {
+            return Err(ImageError::format(
+                name,
+                format!("channel \"{}\" has {len} samples, expected {npix}", c.name),
+            ));
+        }
+    }
+    Ok(match sample_type {
+        SampleType::F16 => {
+            let planes: Vec<&[f16]> = channels
+                .iter()
+                .filter_map(|c| match &c.sample_data {
+                    FlatSamples::F16(v) => Some(v.as_slice()),
+                    _ => None,
+                })
+                .collect();
+            if planes.len() != nc {
+                return Err(ImageError::format(
+                    name,
+                    "images with multiple channel types are not supported",
+                ));
+            }
+            Pixels::Half(interleave(&planes, w, h))
+        }
+        _ => {
+            let planes: Vec<&[f32]> = channels
+                .iter()
+                .filter_map(|c| match &c.sample_data {
+                    FlatSamples::F32(v) => Some(v.as_slice()),
+                    _ => None,
+                })
+                .collect();
+            if planes.len() != nc {
+                return Err(ImageError::format(
+                    name,
+                    "images with multiple channel types are not supported",
+                ));
+            }
+            Pixels::Float(interleave(&planes, w, h))
+        }
+    })
+}
+
+/// The common case read directly (pbrt-v4's own output and most renders):
+/// one part, scan lines, no / ZIPS / ZIP compression, one sample type. Each
+/// chunk is inflated and unpredicted on its own thread and written straight
+/// into the interleaved buffer, without the planar copy the general path
+/// makes. `None` for anything else, which then goes to the `exr` crate; a
+/// file that claims the common case but is inconsistent is an error.
+fn read_scanlines_fast(bytes: &[u8], meta: &exr::meta::MetaData, name: &str) -> Option<Result<Pixels, ImageError>> {
+    use exr::compression::Compression;
+    let header = meta.headers.first()?;
+    if meta.headers.len() != 1 || header.deep || !matches!(header.blocks, exr::meta::BlockDescription::ScanLines) {
+        return None;
+    }
+    let lines_per_chunk = match header.compression {
+        Compression::Uncompressed | Compression::ZIP1 => 1usize,
+        Compression::ZIP16 => 16,
+        _ => return None,
+    };
+    let sample_type = header.channels.uniform_sample_type?;
+    if sample_type == SampleType::U32 {
+        return None;
+    }
+    let (w, h) = (header.layer_size.0, header.layer_size.1);
+    let nc = header.channels.list.len();
+    if w == 0 || h == 0 || nc == 0 {
+        return None;
+    }
+    let bad = |what: &str| Some(Err(ImageError::format(name, format!("corrupt EXR file: {what}"))));
+    // The header: magic and version, then attributes (name, type, size,
+    // value) up to an empty name; then the offset table, one u64 per chunk.
+    let mut at = 8usize;
+    loop {
+        let Some(end) = bytes.get(at..).and_then(|b| b.iter().position(|&c| c == 0)) else {
+            return bad("unterminated header");
+        };
+        if end == 0 {
+            at += 1;
+            break;
+        }
+        at += end + 1;
+        let Some(tend) = bytes.get(at..).and_then(|b| b.iter().position(|&c| c == 0)) else {
+            return bad("unterminated attribute type");
+        };
+        at += tend + 1;
+        let Some(len) = bytes.get(at..at + 4).map(|b| i32::from_le_bytes([b[0], b[1], b[2], b[3]])) else {
+            return bad("truncated attribute");
+        };
+        let Ok(len) = usize::try_from(len) else { return bad("negative attribute size") };
+        at = match at.checked_add(4 + len) {
+            Some(a) if a <= bytes.len() => a,
+            _ => return bad("truncated attribute"),
+        };
+    }
+    let chunks = h.div_ceil(lines_per_chunk);
+    if chunks != header.chunk_count {
+        return None;
+    }
+    let Some(table) = bytes.get(at..at + 8 * chunks) else { return bad("truncated offset table") };
+    let y0 = header.own_attributes.layer_position.1 as i64;
+    let job = Chunks { bytes, table, y0, w, nc, lines_per_chunk, zip: header.compression != Compression::Uncompressed };
+    // Anything inconsistent sends the file to the general reader, whose
+    // error message then describes it.
+    match sample_type {
+        SampleType::F16 => {
+            let v = job.decode(h, |b| u16::from_le_bytes([b[0], b[1]])).ok()?;
+            Some(Ok(Pixels::Half(v.into_iter().map(f16::from_bits).collect())))
+        }
+        _ => {
+            let v = job.decode(h, |b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).ok()?;
+            Some(Ok(Pixels::Float(v)))
+        }
+    }
+}
+
+/// The scan-line chunks of a single-part file and how to lay them out.
+struct Chunks<'a> {
+    bytes: &'a [u8],
+    /// The offset table, one little-endian u64 per chunk.
+    table: &'a [u8],
+    /// The data window's first line.
+    y0: i64,
+    w: usize,
+    nc: usize,
+    lines_per_chunk: usize,
+    zip: bool,
+}
+
+impl Chunks<'_> {
+    /// All `h` lines, interleaved, each value read from its little-endian
+    /// bytes by `read`; one rayon task per chunk.
+    fn decode<T: Copy + Default + Send>(&self, h: usize, read: impl Fn(&[u8]) -> T + Sync) -> Result<Vec<T>, String> {
+        use rayon::prelude::*;
+        let size = std::mem::size_of::<T>();
+        let row = self.w * self.nc;
+        let line_bytes = row * size;
+        let mut out = vec![T::default(); h * row];
+        out.par_chunks_mut(self.lines_per_chunk * row).enumerate().try_for_each(|(k, band)| {
+            let planar = self.chunk_bytes(k, band.len() * size)?;
+            // Planar per line (channel after channel, w samples each) to
+            // interleaved.
+            for (dst, src) in band.chunks_exact_mut(row).zip(planar.chunks_exact(line_bytes)) {
+                for (c, plane) in src.chunks_exact(self.w * size).enumerate() {
+                    for (px, v) in dst.chunks_exact_mut(self.nc).zip(plane.chunks_exact(size)) {
+                        px[c] = read(v);
+                    }
+                }
+            }
+            Ok::<(), String>(())
+        })?;
+        Ok(out)
+    }
+
+    /// Chunk `k`'s uncompressed bytes (`expect` of them), checked to hold
+    /// the lines that band `k` of the image needs.
+    fn chunk_bytes(&self, k: usize, expect: usize) -> Result<std::borrow::Cow<'_, [u8]>, String> {
+        let mut off = [0u8; 8];
+        off.copy_from_slice(self.table.get(8 * k..8 * k + 8).ok_or("offset table too short")?);
+        let off = usize::try_from(u64::from_le_bytes(off)).map_err(|_| "chunk offset out of range")?;
+        let head = self.bytes.get(off..off.saturating_add(8)).ok_or("chunk offset past the end of the file")?;
+        let y = i32::from_le_bytes([head[0], head[1], head[2], head[3]]) as i64;
+        let packed = i32::from_le_bytes([head[4], head[5], head[6], head[7]]);
+        let packed = usize::try_from(packed).map_err(|_| "negative chunk size")?;
+        let data = self.bytes.get(off + 8..(off + 8).saturating_add(packed)).ok_or("chunk past the end of the file")?;
+        if y - self.y0 != (k * self.lines_per_chunk) as i64 {
+            return Err(format!("chunk {k} starts at line {y}"));
+        }
+        if packed == expect {
+            // Stored as is (OpenEXR keeps a chunk raw when it does not shrink).
+            return Ok(std::borrow::Cow::Borrowed(data));
+        }
+        if !self.zip || packed > expect {
+            return Err(format!("chunk {k}: {packed} bytes where {expect} are stored"));
+        }
+        let options = zune_inflate::DeflateOptions::default().set_limit(expect).set_size_hint(expect);
+        let v = zune_inflate::DeflateDecoder::new_with_options(data, options)
+            .decode_zlib()
+            .map_err(|_| format!("chunk {k}: zlib data malformed"))?;
+        if v.len() != expect {
+            return Err(format!("chunk {k}: inflated to {} bytes, expected {expect}", v.len()));
+        }
+        // Undo OpenEXR's ZIP preprocessing: the byte predictor, then the
+        // split into even bytes (first half) and odd bytes (second half).
+        let mut t = v;
+        for i in 1..t.len() {
+            t[i] = t[i - 1].wrapping_add(t[i]).wrapping_sub(128);
+        }
+        let half = t.len().div_ceil(2);
+        let (even, odd) = t.split_at(half);
+        let mut u = vec![0u8; t.len()];
+        // Pairs first (a loop the compiler vectorises), then the odd tail.
+        let pairs = odd.len();
+        for ((p, &e), &o) in u.chunks_exact_mut(2).zip(even).zip(odd) {
+            p[0] = e;
+            p[1] = o;
+        }
+        if half > pairs {
+            u[2 * pairs] = even[pairs];
+        }
+        Ok(std::borrow::Cow::Owned(u))
+    }
 }
 
 /// Planar channels to interleaved pixels.
