@@ -7,42 +7,20 @@
 //! formats), never from the commands' own output.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use pbrt::color::RgbColorSpace;
 use pbrt::image::{Image, ImageMetadata, WrapMode};
 use pbrt::scene::builder::BasicSceneBuilder;
 use pbrt::scene::options::PbrtOptions;
 use pbrt::scene::parser::parse_string;
-use pbrt::tools::imgtool::{self, Ctx};
 use pbrt::util::bounds::Bounds2i;
 use pbrt::util::error::Reporter;
 
-struct Out {
-    code: i32,
-    out: String,
-    err: String,
-}
-
-fn run(args: &[&str]) -> Out {
-    let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
-    let (mut out, mut err) = (Vec::new(), Vec::new());
-    let code = imgtool::main(&args, &mut Ctx { out: &mut out, err: &mut err });
-    Out { code, out: String::from_utf8_lossy(&out).into_owned(), err: String::from_utf8_lossy(&err).into_owned() }
-}
-
-static COUNTER: AtomicUsize = AtomicUsize::new(0);
+mod common;
+use common::{run, s};
 
 fn temp_dir() -> PathBuf {
-    let n = COUNTER.fetch_add(1, Ordering::SeqCst);
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-imgtool-cmds-{}-{}", std::process::id(), n));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    common::temp_dir("imgtool-cmds")
 }
 
 /// A small deterministic generator (64-bit LCG, top bits) for test data.

@@ -941,61 +941,42 @@ fn compute(o: &pspec::PspecOptions) -> pspec::PspecResult {
     .unwrap()
 }
 
-/// The separated, blocked transform equals the definition, evaluated
-/// directly in f64: |Σ exp(-2πi (wx u + wy v))|² / N.
-#[test]
-fn pspec_spectrum_matches_definition() {
-    let points = pspec::generate_points("independent", 37, 3).unwrap();
-    let res = 71usize; // more than one column block
+/// Checks `pspec`'s spectrum of `points` at resolution `res` against the
+/// definition evaluated directly in f64: |Σ exp(-2πi (wx u + wy v))|² / N,
+/// within `tol` relative (absolute below 1).
+fn check_against_definition(points: &[[f32; 2]], res: usize, tol: f64) {
     let mut ps = pspec::PowerSpectrum::new(res);
-    ps.add_set(&points);
+    ps.add_set(points);
     let got = ps.normalized();
     let c = (res / 2) as f64;
     for y in 0..res {
         for x in 0..res {
             let (wx, wy) = (x as f64 - c, y as f64 - c);
             let (mut re, mut im) = (0.0f64, 0.0f64);
-            for p in &points {
+            for p in points {
                 let a = -2.0 * std::f64::consts::PI * (wx * p[0] as f64 + wy * p[1] as f64);
                 re += a.cos();
                 im += a.sin();
             }
             let want = (re * re + im * im) / points.len() as f64;
             let g = got[y * res + x] as f64;
-            assert!(
-                (g - want).abs() <= 1e-4 * want.max(1.0),
-                "({x}, {y}): {g} vs {want}"
-            );
+            assert!((g - want).abs() <= tol * want.max(1.0), "({x}, {y}): {g} vs {want}");
         }
     }
     // The centre is N.
-    assert!((got[(res / 2) * res + res / 2] - 37.0).abs() < 1e-3);
+    let n = points.len() as f32;
+    assert!((got[(res / 2) * res + res / 2] - n).abs() < 1e-3 * n.max(1.0));
+}
 
+/// The separated, blocked transform equals the definition.
+#[test]
+fn pspec_spectrum_matches_definition() {
+    let points = pspec::generate_points("independent", 37, 3).unwrap();
+    check_against_definition(&points, 71, 1e-4); // more than one column block
     // More points than one block of the transform: the blocks continue one
     // sum, so the result is the same as the definition's.
     let many = pspec::generate_points("sobol.owen", pspec::POINT_BLOCK as i32 * 2 + 77, 1).unwrap();
-    let res = 9usize;
-    let mut ps = pspec::PowerSpectrum::new(res);
-    ps.add_set(&many);
-    let got = ps.normalized();
-    let c = (res / 2) as f64;
-    for y in 0..res {
-        for x in 0..res {
-            let (wx, wy) = (x as f64 - c, y as f64 - c);
-            let (mut re, mut im) = (0.0f64, 0.0f64);
-            for p in &many {
-                let a = -2.0 * std::f64::consts::PI * (wx * p[0] as f64 + wy * p[1] as f64);
-                re += a.cos();
-                im += a.sin();
-            }
-            let want = (re * re + im * im) / many.len() as f64;
-            let g = got[y * res + x] as f64;
-            assert!(
-                (g - want).abs() <= 1e-3 * want.max(1.0),
-                "({x}, {y}): {g} vs {want}"
-            );
-        }
-    }
+    check_against_definition(&many, 9, 1e-3);
 }
 
 /// White noise has expected power exactly 1 at every nonzero integer
