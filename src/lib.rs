@@ -4,6 +4,7 @@
 //! `scene`, then the render objects (later issues), `tools`.
 
 pub mod color;
+pub mod geometry;
 pub mod image;
 pub mod mesh;
 pub mod samplers;
