@@ -3,12 +3,14 @@
 //! Layers, lowest first (see ARCHITECTURE.md): `util`, `color`, `mesh`,
 //! `scene`, then the render objects (later issues), `tools`.
 
+pub mod accel;
 pub mod color;
 pub mod geometry;
 pub mod image;
 pub mod mesh;
 pub mod samplers;
 pub mod scene;
+pub mod shapes;
 pub mod spectrum;
 pub mod tools;
 pub mod util;

@@ -8,7 +8,13 @@
 //! normal or uv, so that every format converts into every other without
 //! losing a seam (trimesh does the same).
 
+pub mod displace;
+pub mod gltf;
+pub mod io;
+pub mod obj;
 pub mod ply;
+pub mod usd;
+mod usd_text;
 
 use glam::{Mat4, Vec3};
 
@@ -34,7 +40,7 @@ pub struct Mesh {
 }
 
 /// The meshes of one file, with the units a scene format declares.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct MeshSet {
     pub meshes: Vec<Mesh>,
     /// The up axis the file declares (USD `upAxis`, glTF is +Y); `None`
@@ -42,12 +48,6 @@ pub struct MeshSet {
     pub up_axis: Option<UpAxis>,
     /// Metres per scene unit (USD `metersPerUnit`; glTF is 1).
     pub meters_per_unit: Option<f64>,
-}
-
-impl Default for MeshSet {
-    fn default() -> MeshSet {
-        MeshSet { meshes: Vec::new(), up_axis: None, meters_per_unit: None }
-    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -2,5 +2,6 @@
 
 pub mod imgtool;
 pub mod pbrt;
+pub mod plytool;
 pub mod pspec;
 pub mod rgb2spec_opt;

@@ -343,6 +343,7 @@ mod printf_tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::approx_constant)] // printf test values, not an approximation of pi
     fn g_matches_c() {
         // Expected strings are C's (C11 7.21.6.1 rules, as printed by glibc).
         let cases: &[(f64, &str)] = &[

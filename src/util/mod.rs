@@ -12,4 +12,5 @@ pub mod lowdiscrepancy;
 pub mod pmj02;
 pub mod primes;
 pub mod rng;
+pub mod sampling;
 pub mod sobol_matrices;

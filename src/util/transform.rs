@@ -21,6 +21,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
+use crate::geometry::Bounds3f;
 use crate::scene::options::RenderingCoordinateSystem;
 
 // ---------------------------------------------------------------------------
@@ -575,6 +576,15 @@ impl Transform {
         self.inverse().apply_point(p)
     }
 
+    /// The box around a box's eight corners after the transform (pbrt-v4
+    /// `Transform::operator()(Bounds3f)`); empty stays empty.
+    pub fn apply_bounds(&self, b: &Bounds3f) -> Bounds3f {
+        if b.is_empty() {
+            return Bounds3f::EMPTY;
+        }
+        (0..8).fold(Bounds3f::EMPTY, |acc, i| acc.union_point(self.apply_point(b.corner(i))))
+    }
+
     pub fn apply_inverse_vector(&self, v: Vec3) -> Vec3 {
         self.inverse().apply_vector(v)
     }
@@ -783,12 +793,78 @@ impl AnimatedTransform {
             return self.end_transform;
         }
         let dt = (time - self.start_time) / (self.end_time - self.start_time);
-        let trans = self.t[0] * (1.0 - dt) + self.t[1] * dt;
-        let rotate = Quaternion::slerp(dt, &self.r[0], &self.r[1]);
-        let scale = self.s[0].scaled(1.0 - dt).add(&self.s[1].scaled(dt));
+        self.blend(dt)
+    }
+
+    /// `T(u) R(u) S(u)` from the decomposed keyframes at the fraction
+    /// `u ∈ [0, 1]` of the time range, without snapping to the keyframes at
+    /// the ends (the decomposition reproduces them only to its tolerance).
+    fn blend(&self, u: f32) -> Transform {
+        let trans = self.t[0] * (1.0 - u) + self.t[1] * u;
+        let rotate = Quaternion::slerp(u, &self.r[0], &self.r[1]);
+        let scale = self.s[0].scaled(1.0 - u).add(&self.s[1].scaled(u));
         Transform::translate(trans)
             * Transform::from_quaternion(rotate)
             * Transform::from_matrix(scale)
+    }
+
+    /// A box holding `b` transformed at every time in
+    /// `[start_time, end_time]` (pbrt-v4 `AnimatedTransform::MotionBounds`,
+    /// which solves for the zeros of each corner's velocity; this uses a
+    /// sampled bound that is conservative by construction instead).
+    ///
+    /// # Why it is conservative
+    ///
+    /// Between the keyframes a point `x` of the box moves on
+    /// `p(u) = T(u) + R(u) S(u) x`, `u ∈ [0, 1]`, with `T`, `S` linear in
+    /// `u` and `R(u) = R₀ Rot(a, ωu)` (slerp turns at the constant rate
+    /// `ω = 2 φ`, `φ` the angle between the unit quaternions). So
+    /// `p'' = R'' S x + 2 R' ΔS x` (`T'' = S'' = 0`), and as
+    /// `|R' v| ≤ ω |v|`, `|R'' v| ≤ ω² |v|`:
+    ///
+    /// `|p''| ≤ M = ω² max|S(u) x| + 2 ω max|ΔS x|`.
+    ///
+    /// `|S(u) x| ≤ max(|S₀ x|, |S₁ x|)` and both norms are convex in `x`,
+    /// so their maxima over the box are at its corners: `M` holds for every
+    /// point of the box. On each interval `[u_k, u_k + h]` of `N` equal
+    /// steps, every coordinate of `p` stays within `M h² / 8` of the chord
+    /// between `p(u_k)` and `p(u_k + h)` (linear interpolation error). The
+    /// chord lies in the union of the boxes at the two sample times (each
+    /// the box of the eight transformed corners, which holds the whole
+    /// transformed box since the map is affine), so the union of the sample
+    /// boxes grown by `M h² / 8` holds the motion. Without rotation `M = 0`
+    /// and the bound is the union of the end boxes (motion is then linear
+    /// in `u` per point). The keyframe boxes themselves are added too,
+    /// since the times at the ends snap to the exact keyframes. `N` is the
+    /// smallest step count making the growth at most 1/1000 of the end
+    /// boxes' diagonal (at most 64), and a relative 2e-5 of the magnitudes
+    /// involved covers `f32` rounding in the evaluated transforms.
+    pub fn motion_bounds(&self, b: &Bounds3f) -> Bounds3f {
+        if b.is_empty() {
+            return Bounds3f::EMPTY;
+        }
+        let ends = self.start_transform.apply_bounds(b);
+        if !self.actually_animated {
+            return ends;
+        }
+        let ends = ends.union(&self.end_transform.apply_bounds(b));
+        let ds = self.s[1].add(&self.s[0].scaled(-1.0));
+        let (mut s_max, mut ds_max, mut mag) = (0.0f32, 0.0f32, 0.0f32);
+        for i in 0..8 {
+            let c = b.corner(i);
+            s_max = s_max.max(affine(&self.s[0], c).length()).max(affine(&self.s[1], c).length());
+            ds_max = ds_max.max(affine(&ds, c).length());
+            mag = mag.max(abs_affine(&self.s[0], c)).max(abs_affine(&self.s[1], c));
+        }
+        let omega = 2.0 * self.r[0].angle_between(&self.r[1]) * (1.0 + 1e-3);
+        let m = omega * omega * s_max + 2.0 * omega * ds_max;
+        let target = 1e-3 * ends.diagonal().length();
+        let n = if m > 0.0 { ((m / (8.0 * target)).sqrt().ceil().min(64.0) as usize).max(1) } else { 1 };
+        let h = 1.0 / n as f32;
+        let mag = mag + self.t[0].abs().max_element().max(self.t[1].abs().max_element());
+        let pad = m * h * h / 8.0 + 2e-5 * mag;
+        let swept = (0..=n).fold(ends, |acc, k| acc.union(&self.blend(k as f32 * h).apply_bounds(b)));
+        Bounds3f { min: swept.min - Vec3::splat(pad), max: swept.max + Vec3::splat(pad) }
     }
 
     fn at(&self, time: f32) -> Transform {
@@ -816,6 +892,21 @@ impl AnimatedTransform {
     pub fn apply_inverse_point(&self, p: Vec3, time: f32) -> Vec3 {
         self.at(time).apply_inverse_point(p)
     }
+}
+
+/// The affine part of `m` applied to `p` (rows 0–2 with the translation).
+fn affine(m: &Matrix4, p: Vec3) -> Vec3 {
+    let r = |i: usize| m.m[i][0] * p.x + m.m[i][1] * p.y + m.m[i][2] * p.z + m.m[i][3];
+    Vec3::new(r(0), r(1), r(2))
+}
+
+/// The largest `Σⱼ |m_ij| |p_j| + |m_i3|` over rows 0–2: the magnitude that
+/// the rounding error of `affine(m, p)` scales with.
+fn abs_affine(m: &Matrix4, p: Vec3) -> f32 {
+    let a = p.abs();
+    (0..3)
+        .map(|i| m.m[i][0].abs() * a.x + m.m[i][1].abs() * a.y + m.m[i][2].abs() * a.z + m.m[i][3].abs())
+        .fold(0.0, f32::max)
 }
 
 // ---------------------------------------------------------------------------

@@ -76,6 +76,39 @@ def make_pair(seed, h=37, w=53):
     return img.astype(np.float32), ref.astype(np.float32)
 
 
+@pytest.mark.parametrize("pixel", [np.float32, np.float16])
+@pytest.mark.parametrize(
+    "comp_img,comp_ref",
+    [
+        ("NO", "NO"),
+        ("ZIPS", "ZIPS"),
+        ("ZIP", "ZIP"),
+        ("ZIP", "ZIPS"),
+        ("NO", "ZIP"),
+        ("PIZ", "ZIP"),
+    ],
+)
+def test_diff_of_exr_files_in_every_layout_matches_numpy(tmp_path, pixel, comp_img, comp_ref):
+    """Two EXR files as OpenEXR writes them, band by band in ours (no, ZIPS
+    and ZIP compression, read a 16-line band at a time; 37 lines leave a
+    partial last band) or whole (PIZ): the same numbers as numpy's, on the
+    values the files hold."""
+    img, ref = make_pair(3, h=37, w=61)
+    img, ref = img.astype(pixel), ref.astype(pixel)
+    for name, data, comp in (("img", img, comp_img), ("ref", ref, comp_ref)):
+        header = {"compression": getattr(OpenEXR, comp + "_COMPRESSION"), "type": OpenEXR.scanlineimage}
+        # Extra channel "A" sorts before B, G, R: channel selection must pick R, G, B by name.
+        chans = {"RGB": np.ascontiguousarray(data), "A": np.ones(data.shape[:2], dtype=pixel)}
+        with OpenEXR.File(header, chans) as f:
+            f.write(str(tmp_path / f"{name}.exr"))
+    a, r = img.astype(np.float64), ref.astype(np.float64)
+    m = diff(tmp_path / "img.exr", tmp_path / "ref.exr", "--metric", "MSE")
+    np.testing.assert_allclose(float(m["err"]), ((a - r) ** 2).mean(axis=(0, 1)).mean(), rtol=1e-6)
+    np.testing.assert_allclose(float(m["ia"]), a.mean(axis=(0, 1)).mean(), rtol=1e-6)
+    m = diff(tmp_path / "img.exr", tmp_path / "ref.exr", "--metric", "MAE", "--channels", "G")
+    np.testing.assert_allclose(float(m["err"]), np.abs(a - r)[..., 1].mean(), rtol=1e-6)
+
+
 @pytest.mark.parametrize(
     "metric,term",
     [

@@ -103,7 +103,18 @@ fn exr_error(name: &str, e: exr::error::Error) -> ImageError {
     ImageError::format(name, format!("unable to read EXR image: {e}"))
 }
 
-pub(super) fn read(bytes: &[u8], name: &str, reporter: &mut Reporter) -> Result<ImageAndMetadata, ImageError> {
+/// What [`parse_header`] finds: the parsed headers, the one sample type,
+/// the resolution and the channel names in file order.
+struct Parsed {
+    meta: exr::meta::MetaData,
+    sample_type: SampleType,
+    res: [i32; 2],
+    names: Vec<String>,
+}
+
+/// Reads and checks the header: one sample type (half or float), no
+/// subsampling, no deep data, a size the file can hold.
+fn parse_header(bytes: &[u8], name: &str) -> Result<Parsed, ImageError> {
     // Check what the header asks for before anything is allocated for it.
     let meta =
         exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(|e| exr_error(name, e))?;
@@ -133,10 +144,7 @@ pub(super) fn read(bytes: &[u8], name: &str, reporter: &mut Reporter) -> Result<
             }
             t => {
                 if sample_type.is_some_and(|s| s != t) {
-                    return Err(ImageError::format(
-                        name,
-                        "images with multiple channel types are not supported",
-                    ));
+                    return Err(ImageError::format(name, "images with multiple channel types are not supported"));
                 }
                 sample_type = Some(t);
             }
@@ -153,23 +161,28 @@ pub(super) fn read(bytes: &[u8], name: &str, reporter: &mut Reporter) -> Result<
         format!("header declares {w} x {h} pixels of {nc} channels")
     })?;
     if i32::try_from(w).is_err() || i32::try_from(h).is_err() {
-        return Err(ImageError::format(
-            name,
-            format!("image resolution {w} x {h} is too large"),
-        ));
+        return Err(ImageError::format(name, format!("image resolution {w} x {h} is too large")));
     }
+    let names = header.channels.list.iter().map(|c| string(&c.name)).collect();
+    Ok(Parsed { sample_type, res: [w as i32, h as i32], names, meta })
+}
 
-    let res = [w as i32, h as i32];
-    let names: Vec<String> = header.channels.list.iter().map(|c| string(&c.name)).collect();
+pub(super) fn read(bytes: &[u8], name: &str, reporter: &mut Reporter) -> Result<ImageAndMetadata, ImageError> {
+    let Parsed { meta, sample_type, res, names } = parse_header(bytes, name)?;
     let name_refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
-    let out = match read_scanlines_fast(bytes, &meta, name) {
-        Some(Ok(pixels)) => pixels.into_image(res, &name_refs),
-        Some(Err(e)) => return Err(e),
-        None => read_pixels_with_crate(bytes, name, sample_type)?.into_image(res, &name_refs),
+    let out = match ScanLines::new(bytes, &meta, name) {
+        Some(Ok(lines)) => lines.read_all().map_err(|e| ImageError::format(name, format!("corrupt EXR file: {e}"))),
+        Some(Err(e)) => Err(e),
+        None => read_pixels_with_crate(bytes, name, sample_type),
     };
-    let Some(out) = out else {
+    let Some(out) = out?.into_image(res, &name_refs) else {
         return Err(ImageError::format(name, "pixel data does not match the resolution"));
     };
+    Ok(ImageAndMetadata { image: out, metadata: metadata(&meta.headers[0], res, reporter) })
+}
+
+/// The metadata of pbrt-v4's EXR reader from a part's header.
+fn metadata(header: &exr::meta::header::Header, res: [i32; 2], reporter: &mut Reporter) -> ImageMetadata {
     let mut md = ImageMetadata::default();
     let la = &header.own_attributes;
     let ia = &header.shared_attributes;
@@ -195,28 +208,21 @@ pub(super) fn read(bytes: &[u8], name: &str, reporter: &mut Reporter) -> Result<
         }
     }
     if let Some(v) = &la.multi_view_names {
-        md.string_vectors
-            .insert("multiView".to_string(), v.iter().map(string).collect());
+        md.string_vectors.insert("multiView".to_string(), v.iter().map(string).collect());
     }
     md.camera_from_world = la.world_to_camera.as_ref().map(matrix_from_exr);
     md.ndc_from_world = la.world_to_normalized_device.as_ref().map(matrix_from_exr);
     let pos = la.layer_position;
-    md.pixel_bounds = Some(Bounds2i::new(
-        [pos.0, pos.1],
-        [pos.0.saturating_add(res[0]), pos.1.saturating_add(res[1])],
-    ));
+    md.pixel_bounds =
+        Some(Bounds2i::new([pos.0, pos.1], [pos.0.saturating_add(res[0]), pos.1.saturating_add(res[1])]));
     let dw = ia.display_window.size;
-    md.full_resolution = Some([
-        i32::try_from(dw.0).unwrap_or(i32::MAX),
-        i32::try_from(dw.1).unwrap_or(i32::MAX),
-    ]);
+    md.full_resolution = Some([i32::try_from(dw.0).unwrap_or(i32::MAX), i32::try_from(dw.1).unwrap_or(i32::MAX)]);
     if let Some(c) = &ia.chromaticities {
         let xy = |v: Vec2<f32>| [v.0, v.1];
-        md.color_space = Some(
-            match RgbColorSpace::lookup(xy(c.red), xy(c.green), xy(c.blue), xy(c.white)) {
-                Some(cs) => cs,
-                None => {
-                    reporter.warning(
+        md.color_space = Some(match RgbColorSpace::lookup(xy(c.red), xy(c.green), xy(c.blue), xy(c.white)) {
+            Some(cs) => cs,
+            None => {
+                reporter.warning(
                     None,
                     format!(
                         "Couldn't find supported color space that matches chromaticities: r ({}, {}) g ({}, {}) b ({}, {}), w ({}, {}). Using sRGB.",
@@ -230,15 +236,11 @@ pub(super) fn read(bytes: &[u8], name: &str, reporter: &mut Reporter) -> Result<
                         format_float(c.white.1)
                     ),
                 );
-                    RgbColorSpace::srgb()
-                }
-            },
-        );
+                RgbColorSpace::srgb()
+            }
+        });
     }
-    Ok(ImageAndMetadata {
-        image: out,
-        metadata: md,
-    })
+    md
 }
 
 /// Decoded pixels, interleaved in file channel order.
@@ -321,120 +323,150 @@ fn read_pixels_with_crate(bytes: &[u8], name: &str, sample_type: SampleType) -> 
     })
 }
 
-/// The common case read directly (pbrt-v4's own output and most renders):
-/// one part, scan lines, no / ZIPS / ZIP compression, one sample type. Each
-/// chunk is inflated and unpredicted on its own thread and written straight
-/// into the interleaved buffer, without the planar copy the general path
-/// makes. `None` for anything else, which then goes to the `exr` crate; a
-/// file that claims the common case but is inconsistent is an error.
-fn read_scanlines_fast(bytes: &[u8], meta: &exr::meta::MetaData, name: &str) -> Option<Result<Pixels, ImageError>> {
-    use exr::compression::Compression;
-    let header = meta.headers.first()?;
-    if meta.headers.len() != 1 || header.deep || !matches!(header.blocks, exr::meta::BlockDescription::ScanLines) {
-        return None;
-    }
-    let lines_per_chunk = match header.compression {
-        Compression::Uncompressed | Compression::ZIP1 => 1usize,
-        Compression::ZIP16 => 16,
-        _ => return None,
-    };
-    let sample_type = header.channels.uniform_sample_type?;
-    if sample_type == SampleType::U32 {
-        return None;
-    }
-    let (w, h) = (header.layer_size.0, header.layer_size.1);
-    let nc = header.channels.list.len();
-    if w == 0 || h == 0 || nc == 0 {
-        return None;
-    }
-    let bad = |what: &str| Some(Err(ImageError::format(name, format!("corrupt EXR file: {what}"))));
-    // The header: magic and version, then attributes (name, type, size,
-    // value) up to an empty name; then the offset table, one u64 per chunk.
-    let mut at = 8usize;
-    loop {
-        let Some(end) = bytes.get(at..).and_then(|b| b.iter().position(|&c| c == 0)) else {
-            return bad("unterminated header");
-        };
-        if end == 0 {
-            at += 1;
-            break;
-        }
-        at += end + 1;
-        let Some(tend) = bytes.get(at..).and_then(|b| b.iter().position(|&c| c == 0)) else {
-            return bad("unterminated attribute type");
-        };
-        at += tend + 1;
-        let Some(len) = bytes.get(at..at + 4).map(|b| i32::from_le_bytes([b[0], b[1], b[2], b[3]])) else {
-            return bad("truncated attribute");
-        };
-        let Ok(len) = usize::try_from(len) else { return bad("negative attribute size") };
-        at = match at.checked_add(4 + len) {
-            Some(a) if a <= bytes.len() => a,
-            _ => return bad("truncated attribute"),
-        };
-    }
-    let chunks = h.div_ceil(lines_per_chunk);
-    if chunks != header.chunk_count {
-        return None;
-    }
-    let Some(table) = bytes.get(at..at + 8 * chunks) else { return bad("truncated offset table") };
-    let y0 = header.own_attributes.layer_position.1 as i64;
-    let job = Chunks { bytes, table, y0, w, nc, lines_per_chunk, zip: header.compression != Compression::Uncompressed };
-    // Anything inconsistent sends the file to the general reader, whose
-    // error message then describes it.
-    match sample_type {
-        SampleType::F16 => {
-            let v = job.decode(h, |b| u16::from_le_bytes([b[0], b[1]])).ok()?;
-            Some(Ok(Pixels::Half(v.into_iter().map(f16::from_bits).collect())))
-        }
-        _ => {
-            let v = job.decode(h, |b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).ok()?;
-            Some(Ok(Pixels::Float(v)))
-        }
-    }
-}
-
-/// The scan-line chunks of a single-part file and how to lay them out.
-struct Chunks<'a> {
+/// The pixels of a single-part scan-line file with no, ZIPS or ZIP
+/// compression and one sample type (pbrt-v4's own output and most renders),
+/// decoded by our own code: each chunk is inflated, its predictor undone
+/// and its planar lines gathered straight into interleaved pixels, one
+/// rayon task per chunk, without the planar copy of the general path. Also
+/// the band-by-band access that lets `imgtool diff` compare two files
+/// without holding either in memory ([`ExrLines`]).
+struct ScanLines<'a> {
     bytes: &'a [u8],
     /// The offset table, one little-endian u64 per chunk.
     table: &'a [u8],
     /// The data window's first line.
     y0: i64,
     w: usize,
+    h: usize,
     nc: usize,
     lines_per_chunk: usize,
     zip: bool,
+    half: bool,
 }
 
-impl Chunks<'_> {
-    /// All `h` lines, interleaved, each value read from its little-endian
-    /// bytes by `read`; one rayon task per chunk.
-    fn decode<T: Copy + Default + Send>(&self, h: usize, read: impl Fn(&[u8]) -> T + Sync) -> Result<Vec<T>, String> {
-        use rayon::prelude::*;
-        let size = std::mem::size_of::<T>();
+impl<'a> ScanLines<'a> {
+    /// `None` when the file is not of that kind (the `exr` crate then reads
+    /// it); an error when it claims to be but its header is inconsistent.
+    fn new(bytes: &'a [u8], meta: &exr::meta::MetaData, name: &str) -> Option<Result<ScanLines<'a>, ImageError>> {
+        use exr::compression::Compression;
+        let header = meta.headers.first()?;
+        if meta.headers.len() != 1 || header.deep || !matches!(header.blocks, exr::meta::BlockDescription::ScanLines) {
+            return None;
+        }
+        let lines_per_chunk = match header.compression {
+            Compression::Uncompressed | Compression::ZIP1 => 1usize,
+            Compression::ZIP16 => 16,
+            _ => return None,
+        };
+        let sample_type = header.channels.uniform_sample_type?;
+        if sample_type == SampleType::U32 {
+            return None;
+        }
+        let (w, h) = (header.layer_size.0, header.layer_size.1);
+        let nc = header.channels.list.len();
+        if w == 0 || h == 0 || nc == 0 {
+            return None;
+        }
+        let bad = |what: &str| Some(Err(ImageError::format(name, format!("corrupt EXR file: {what}"))));
+        // The header: magic and version, then attributes (name, type, size,
+        // value) up to an empty name; then the offset table, one u64 per
+        // chunk.
+        let mut at = 8usize;
+        loop {
+            let Some(end) = bytes.get(at..).and_then(|b| b.iter().position(|&c| c == 0)) else {
+                return bad("unterminated header");
+            };
+            if end == 0 {
+                at += 1;
+                break;
+            }
+            at += end + 1;
+            let Some(tend) = bytes.get(at..).and_then(|b| b.iter().position(|&c| c == 0)) else {
+                return bad("unterminated attribute type");
+            };
+            at += tend + 1;
+            let Some(len) = bytes.get(at..at + 4).map(|b| i32::from_le_bytes([b[0], b[1], b[2], b[3]])) else {
+                return bad("truncated attribute");
+            };
+            let Ok(len) = usize::try_from(len) else { return bad("negative attribute size") };
+            at = match at.checked_add(4 + len) {
+                Some(a) if a <= bytes.len() => a,
+                _ => return bad("truncated attribute"),
+            };
+        }
+        let chunks = h.div_ceil(lines_per_chunk);
+        if chunks != header.chunk_count {
+            return None;
+        }
+        let Some(table) = bytes.get(at..at + 8 * chunks) else { return bad("truncated offset table") };
+        Some(Ok(ScanLines {
+            bytes,
+            table,
+            y0: header.own_attributes.layer_position.1 as i64,
+            w,
+            h,
+            nc,
+            lines_per_chunk,
+            zip: header.compression != Compression::Uncompressed,
+            half: sample_type == SampleType::F16,
+        }))
+    }
+
+    /// The whole image, interleaved in file channel order.
+    fn read_all(&self) -> Result<Pixels, String> {
+        let all: Vec<usize> = (0..self.nc).collect();
         let row = self.w * self.nc;
-        let line_bytes = row * size;
-        let mut out = vec![T::default(); h * row];
-        out.par_chunks_mut(self.lines_per_chunk * row).enumerate().try_for_each(|(k, band)| {
-            let planar = self.chunk_bytes(k, band.len() * size)?;
-            // Planar per line (channel after channel, w samples each) to
-            // interleaved.
-            for (dst, src) in band.chunks_exact_mut(row).zip(planar.chunks_exact(line_bytes)) {
-                for (c, plane) in src.chunks_exact(self.w * size).enumerate() {
-                    for (px, v) in dst.chunks_exact_mut(self.nc).zip(plane.chunks_exact(size)) {
-                        px[c] = read(v);
+        if self.half {
+            let mut out = vec![0u16; self.h * row];
+            out.par_chunks_mut(self.lines_per_chunk * row)
+                .enumerate()
+                .try_for_each(|(k, band)| self.chunk_into::<2, u16>(k, &all, band, u16::from_le_bytes))?;
+            Ok(Pixels::Half(out.into_iter().map(f16::from_bits).collect()))
+        } else {
+            let mut out = vec![0f32; self.h * row];
+            out.par_chunks_mut(self.lines_per_chunk * row)
+                .enumerate()
+                .try_for_each(|(k, band)| self.chunk_into::<4, f32>(k, &all, band, f32::from_le_bytes))?;
+            Ok(Pixels::Float(out))
+        }
+    }
+
+    /// Chunk `k`'s lines into `band` (those lines, `channels.len()` values
+    /// per pixel: file channel `channels[c]` at position `c`), each value
+    /// made from its `SIZE` little-endian bytes by `make`.
+    fn chunk_into<const SIZE: usize, T: Copy>(
+        &self,
+        k: usize,
+        channels: &[usize],
+        band: &mut [T],
+        make: impl Fn([u8; SIZE]) -> T + Copy,
+    ) -> Result<(), String> {
+        let nco = channels.len();
+        let lines = band.len() / (self.w * nco);
+        let line_bytes = self.w * self.nc * SIZE;
+        let data = self.chunk_bytes(k, lines * line_bytes)?;
+        let plane = self.w * SIZE;
+        for (l, dst) in band.chunks_exact_mut(self.w * nco).enumerate() {
+            for (c, &fc) in channels.iter().enumerate() {
+                let at = l * line_bytes + fc * plane;
+                match &data {
+                    Stored::Raw(b) => gather_raw(&b[at..at + plane], &mut dst[c..], nco, make),
+                    Stored::Split(t) => {
+                        // Byte m of the stream is t[m / 2] in the first half
+                        // when m is even, in the second when odd.
+                        let (lo, hi) = t.split_at(t.len() / 2);
+                        let r = at / 2..(at + plane) / 2;
+                        gather_split(&lo[r.clone()], &hi[r], &mut dst[c..], nco, make)
                     }
                 }
             }
-            Ok::<(), String>(())
-        })?;
-        Ok(out)
+        }
+        Ok(())
     }
 
-    /// Chunk `k`'s uncompressed bytes (`expect` of them), checked to hold
-    /// the lines that band `k` of the image needs.
-    fn chunk_bytes(&self, k: usize, expect: usize) -> Result<std::borrow::Cow<'_, [u8]>, String> {
+    /// Chunk `k`'s bytes (`expect` of them, the lines band `k` needs): as
+    /// stored, or inflated with the predictor undone and still split.
+    fn chunk_bytes(&self, k: usize, expect: usize) -> Result<Stored<'a>, String> {
         let mut off = [0u8; 8];
         off.copy_from_slice(self.table.get(8 * k..8 * k + 8).ok_or("offset table too short")?);
         let off = usize::try_from(u64::from_le_bytes(off)).map_err(|_| "chunk offset out of range")?;
@@ -448,37 +480,189 @@ impl Chunks<'_> {
         }
         if packed == expect {
             // Stored as is (OpenEXR keeps a chunk raw when it does not shrink).
-            return Ok(std::borrow::Cow::Borrowed(data));
+            return Ok(Stored::Raw(data));
         }
         if !self.zip || packed > expect {
             return Err(format!("chunk {k}: {packed} bytes where {expect} are stored"));
         }
-        let options = zune_inflate::DeflateOptions::default().set_limit(expect).set_size_hint(expect);
-        let v = zune_inflate::DeflateDecoder::new_with_options(data, options)
-            .decode_zlib()
-            .map_err(|_| format!("chunk {k}: zlib data malformed"))?;
-        if v.len() != expect {
-            return Err(format!("chunk {k}: inflated to {} bytes, expected {expect}", v.len()));
+        let mut t = vec![0u8; expect];
+        // libdeflate needs the exact output size, which EXR gives: a chunk
+        // that inflates to more or fewer bytes is an error either way.
+        let n = libdeflater::Decompressor::new()
+            .zlib_decompress(data, &mut t)
+            .map_err(|e| format!("chunk {k}: zlib data malformed ({e})"))?;
+        if n != expect {
+            return Err(format!("chunk {k}: inflated to {n} bytes, expected {expect}"));
         }
-        // Undo OpenEXR's ZIP preprocessing: the byte predictor, then the
-        // split into even bytes (first half) and odd bytes (second half).
-        let mut t = v;
-        for i in 1..t.len() {
-            t[i] = t[i - 1].wrapping_add(t[i]).wrapping_sub(128);
+        undo_predictor(&mut t);
+        Ok(Stored::Split(t))
+    }
+}
+
+/// An EXR file of the kind [`ScanLines`] reads, opened for reading band by
+/// band: `imgtool diff` compares two such files a band at a time, in
+/// parallel, without holding either image in memory.
+pub struct ExrLines<'a> {
+    lines: ScanLines<'a>,
+    names: Vec<String>,
+    res: [i32; 2],
+    metadata: ImageMetadata,
+}
+
+/// Opens an EXR file held in `bytes` for band-by-band reading; `Ok(None)`
+/// when it is not a single-part scan-line file with no, ZIPS or ZIP
+/// compression (read it whole with `image::read` then).
+pub fn open_lines<'a>(bytes: &'a [u8], name: &str, reporter: &mut Reporter) -> Result<Option<ExrLines<'a>>, ImageError> {
+    let Parsed { meta, res, names, .. } = parse_header(bytes, name)?;
+    let lines = match ScanLines::new(bytes, &meta, name) {
+        None => return Ok(None),
+        Some(l) => l?,
+    };
+    let metadata = metadata(&meta.headers[0], res, reporter);
+    Ok(Some(ExrLines { lines, names, res, metadata }))
+}
+
+impl ExrLines<'_> {
+    /// Lines per band: a multiple of every chunk height read here.
+    pub const BAND: usize = 16;
+
+    pub fn resolution(&self) -> [i32; 2] {
+        self.res
+    }
+
+    /// Channel names in file order.
+    pub fn channel_names(&self) -> &[String] {
+        &self.names
+    }
+
+    pub fn metadata(&self) -> &ImageMetadata {
+        &self.metadata
+    }
+
+    pub fn band_count(&self) -> usize {
+        self.lines.h.div_ceil(Self::BAND)
+    }
+
+    /// Band `b` (lines `16 b` up to the next 16 or the image's end) as
+    /// float values, `channels.len()` per pixel: file channel `channels[c]`
+    /// at position `c`. `scratch` holds half data before conversion; both
+    /// buffers are resized and may be reused across calls.
+    pub fn read_band(
+        &self,
+        b: usize,
+        channels: &[usize],
+        scratch: &mut Vec<u16>,
+        out: &mut Vec<f32>,
+    ) -> Result<(), String> {
+        use half::slice::{HalfBitsSliceExt, HalfFloatSliceExt};
+        let l = &self.lines;
+        if channels.iter().any(|&c| c >= l.nc) || b >= self.band_count() {
+            return Err("band or channel out of range".into());
         }
-        let half = t.len().div_ceil(2);
-        let (even, odd) = t.split_at(half);
-        let mut u = vec![0u8; t.len()];
-        // Pairs first (a loop the compiler vectorises), then the odd tail.
-        let pairs = odd.len();
-        for ((p, &e), &o) in u.chunks_exact_mut(2).zip(even).zip(odd) {
-            p[0] = e;
-            p[1] = o;
+        let y = b * Self::BAND;
+        let n = Self::BAND.min(l.h - y);
+        let row = l.w * channels.len();
+        out.resize(n * row, 0.0);
+        let lpc = l.lines_per_chunk;
+        let chunks = y / lpc..(y + n).div_ceil(lpc);
+        if l.half {
+            scratch.resize(n * row, 0);
+            for k in chunks {
+                let at = (k * lpc - y) * row;
+                let lines = lpc.min(l.h - k * lpc);
+                l.chunk_into::<2, u16>(k, channels, &mut scratch[at..at + lines * row], u16::from_le_bytes)?;
+            }
+            scratch.reinterpret_cast::<f16>().convert_to_f32_slice(out);
+        } else {
+            for k in chunks {
+                let at = (k * lpc - y) * row;
+                let lines = lpc.min(l.h - k * lpc);
+                l.chunk_into::<4, f32>(k, channels, &mut out[at..at + lines * row], f32::from_le_bytes)?;
+            }
         }
-        if half > pairs {
-            u[2 * pairs] = even[pairs];
+        Ok(())
+    }
+}
+
+/// A chunk's bytes: as the file stores them, or inflated in OpenEXR's ZIP
+/// layout (even bytes of the stream in the first half, odd in the second).
+enum Stored<'a> {
+    Raw(&'a [u8]),
+    Split(Vec<u8>),
+}
+
+/// Values from consecutive little-endian bytes into every `stride`-th
+/// entry of `dst`.
+#[inline]
+fn gather_raw<const SIZE: usize, T>(src: &[u8], dst: &mut [T], stride: usize, make: impl Fn([u8; SIZE]) -> T) {
+    for (v, d) in src.chunks_exact(SIZE).zip(dst.iter_mut().step_by(stride)) {
+        *d = make(std::array::from_fn(|m| v[m]));
+    }
+}
+
+/// Values whose even bytes are in `lo` and odd bytes in `hi` (OpenEXR's
+/// ZIP split) into every `stride`-th entry of `dst`.
+#[inline]
+fn gather_split<const SIZE: usize, T>(
+    lo: &[u8],
+    hi: &[u8],
+    dst: &mut [T],
+    stride: usize,
+    make: impl Fn([u8; SIZE]) -> T,
+) {
+    let half = SIZE / 2;
+    for ((l, h), d) in lo.chunks_exact(half).zip(hi.chunks_exact(half)).zip(dst.iter_mut().step_by(stride)) {
+        *d = make(std::array::from_fn(|m| if m % 2 == 0 { l[m / 2] } else { h[m / 2] }));
+    }
+}
+
+/// Undoes OpenEXR's ZIP byte predictor in place: `t[i] += t[i-1] - 128`
+/// running from the start, a prefix sum of `t[i] - 128` (mod 256) plus 128.
+fn undo_predictor(t: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    let done = simd_prefix::undo_predictor_sse2(t);
+    #[cfg(not(target_arch = "x86_64"))]
+    let done = 1.min(t.len());
+    for i in done.max(1)..t.len() {
+        t[i] = t[i - 1].wrapping_add(t[i]).wrapping_sub(128);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod simd_prefix {
+    use std::arch::x86_64::*;
+
+    /// The predictor undone 16 bytes at a time with SSE2 (part of every
+    /// x86-64 CPU): in-register prefix sums by shifted adds, then the
+    /// running value of the previous block broadcast and added. Returns how
+    /// many leading bytes are done; the caller finishes the tail.
+    pub(super) fn undo_predictor_sse2(t: &mut [u8]) -> usize {
+        let n = t.len() / 16 * 16;
+        // SAFETY: SSE2 is always available on x86_64; every load and store
+        // is an unaligned access of 16 bytes at `i < n <= t.len() - 15`.
+        unsafe {
+            let bias = _mm_set1_epi8(-128);
+            // Running prefix sum of (t - 128), broadcast to every byte.
+            let mut carry = _mm_setzero_si128();
+            let mut i = 0;
+            while i < n {
+                let p = t.as_mut_ptr().add(i) as *mut __m128i;
+                let mut v = _mm_sub_epi8(_mm_loadu_si128(p), bias);
+                v = _mm_add_epi8(v, _mm_slli_si128(v, 1));
+                v = _mm_add_epi8(v, _mm_slli_si128(v, 2));
+                v = _mm_add_epi8(v, _mm_slli_si128(v, 4));
+                v = _mm_add_epi8(v, _mm_slli_si128(v, 8));
+                v = _mm_add_epi8(v, carry);
+                // Byte 15 to all bytes: duplicate the high bytes into words,
+                // broadcast word 7 over the high half, then dword 3 over all.
+                let hi = _mm_unpackhi_epi8(v, v);
+                carry = _mm_shuffle_epi32(_mm_shufflehi_epi16(hi, 0xFF), 0xFF);
+                _mm_storeu_si128(p, _mm_add_epi8(v, bias));
+                i += 16;
+            }
         }
-        Ok(std::borrow::Cow::Owned(u))
+        // The first byte is stored as is: t[0] - 128 + 128.
+        n
     }
 }
 
@@ -573,11 +757,11 @@ pub(super) fn write(
     name: &str,
     reporter: &mut Reporter,
 ) -> Result<Vec<u8>, ImageError> {
-    use std::io::Write as _;
     if image.format() == PixelFormat::U256 {
         let half = image.convert_to_format(PixelFormat::Half, image.encoding());
         return write(&half, md, name, reporter);
     }
+    use std::io::Write as _;
     let err = |m: String| ImageError::format(name, format!("error writing EXR: {m}"));
     let (w, h) = (image.width(), image.height());
     let nc = image.n_channels();
@@ -763,4 +947,31 @@ fn standard_text_field(name: &str) -> Option<()> {
             | "software"
     )
     .then_some(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::undo_predictor;
+
+    /// The predictor's definition (OpenEXR `ImfZip.cpp`): each byte is the
+    /// previous output plus the stored byte minus 128, mod 256.
+    #[test]
+    fn undo_predictor_follows_the_recurrence_at_every_length() {
+        let mut state = 0x9e3779b9u32;
+        for len in 0..200usize {
+            let stored: Vec<u8> = (0..len)
+                .map(|_| {
+                    state = state.wrapping_mul(1664525).wrapping_add(1013904223);
+                    (state >> 24) as u8
+                })
+                .collect();
+            let mut want = stored.clone();
+            for i in 1..len {
+                want[i] = (want[i - 1] as i32 + stored[i] as i32 - 128).rem_euclid(256) as u8;
+            }
+            let mut got = stored.clone();
+            undo_predictor(&mut got);
+            assert_eq!(got, want, "length {len}");
+        }
+    }
 }

@@ -41,6 +41,7 @@ use crate::util::file::write_atomically;
 
 pub mod bluenoise;
 mod exr;
+pub use exr::{open_lines, ExrLines};
 mod hdr;
 mod other;
 mod pfm;

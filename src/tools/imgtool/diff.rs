@@ -56,10 +56,11 @@ use rayon::prelude::*;
 use super::{Ctx, Failure, Usage};
 use crate::color::RgbColorSpace;
 use crate::image::flip::{self, FlipOptions};
+use crate::image::io::{open_lines, ExrLines};
 use crate::image::{Image, ImageAndMetadata, ImageChannelDesc, ImageChannelValues};
 use crate::util::args::{Arg, Args};
 use crate::util::bounds::Bounds2i;
-use crate::util::error::{print_error, print_warning};
+use crate::util::error::{print_error, print_warning, Reporter};
 use crate::util::float_fmt::{format_float, printf_g};
 
 pub static USAGE: Usage = Usage {
@@ -406,7 +407,6 @@ pub fn compare(
     let res = image.resolution();
     let mut errors = (want_error_image && metric != Metric::Flip).then(|| vec![0.0f32; a.len()]);
     let p = fused_pass(&a, &b, nc, metric, thresholds, errors.as_deref_mut());
-    // pbrt-v4 divides the f64 sums by Float(x)·Float(y).
     let npix = (res[0] as f32 * res[1] as f32) as f64;
     let mean = |s: &[f64]| ImageChannelValues(s.iter().map(|&v| (v / npix) as f32).collect());
     let names: Vec<&str> = image.channel_names().iter().map(|s| s.as_str()).collect();
@@ -423,15 +423,55 @@ pub fn compare(
     } else {
         (mean(&p.err), errors.and_then(|e| Image::from_f32(e, res, &names)))
     };
-    Ok(Comparison {
-        error,
+    Ok(Comparison { error, error_image, ..finish(&p, res, thresholds.is_some()) })
+}
+
+/// The comparison from the sums of [`fused_pass`] (no error image; the
+/// per-channel metric is the mean of the terms).
+fn finish(p: &Partial, res: [i32; 2], counted: bool) -> Comparison {
+    // pbrt-v4 divides the f64 sums by Float(x)·Float(y).
+    let npix = (res[0] as f32 * res[1] as f32) as f64;
+    let mean = |s: &[f64]| ImageChannelValues(s.iter().map(|&v| (v / npix) as f32).collect());
+    Comparison {
+        error: mean(&p.err),
         image_average: mean(&p.sum_a).average(),
         reference_average: mean(&p.sum_b).average(),
-        error_image,
+        error_image: None,
         image_infinities: p.inf_a,
         reference_infinities: p.inf_b,
-        over: thresholds.map(|_| (p.n_warn, p.n_fail)),
-    })
+        over: counted.then_some((p.n_warn, p.n_fail)),
+    }
+}
+
+/// The comparison of two EXR files a band of lines at a time, both bands
+/// decoded and compared in the same task (`ExrLines`), so neither image is
+/// ever held in memory and each value is touched once: what makes a 4K
+/// diff fast. The numbers are those of [`compare`] on the whole images
+/// (same terms, same f64 sums added in band order, whatever the thread
+/// count). `None` when some band cannot be decoded: the caller then reads
+/// the files whole, which reports what is wrong with them.
+fn compare_streamed(
+    image: &ExrLines,
+    channels: &[usize],
+    reference: &ExrLines,
+    ref_channels: &[usize],
+    metric: Metric,
+    thresholds: Option<&Thresholds>,
+) -> Option<Comparison> {
+    let nc = channels.len();
+    let parts: Option<Vec<Partial>> = (0..image.band_count())
+        .into_par_iter()
+        .map_init(
+            || (Vec::new(), Vec::new(), Vec::new()),
+            |(scratch, a, b), k| {
+                image.read_band(k, channels, scratch, a).ok()?;
+                reference.read_band(k, ref_channels, scratch, b).ok()?;
+                Some(chunk_dispatch(a, b, None, nc, metric, thresholds))
+            },
+        )
+        .collect();
+    let p = parts?.into_iter().fold(Partial::new(nc), Partial::merge);
+    Some(finish(&p, image.resolution(), thresholds.is_some()))
 }
 
 /// Why two images cannot be compared.
@@ -460,25 +500,37 @@ pub fn check_compatibility(
     im2: &Image,
     cs2: &RgbColorSpace,
 ) -> Result<(), Incompatible> {
-    let (r1, r2) = (im1.resolution(), im2.resolution());
+    let (a, b) = ((im1.resolution(), im1.channel_names()), (im2.resolution(), im2.channel_names()));
+    check_shapes(file1, a, cs1, file2, b, cs2)
+}
+
+/// [`check_compatibility`] on resolutions and channel names.
+fn check_shapes(
+    file1: &str,
+    (r1, names1): ([i32; 2], &[String]),
+    cs1: &RgbColorSpace,
+    file2: &str,
+    (r2, names2): ([i32; 2], &[String]),
+    cs2: &RgbColorSpace,
+) -> Result<(), Incompatible> {
     if r1 != r2 {
         return Err(Incompatible::Size(format!(
             "{file1}: image resolution ({}, {}) doesn't match \"{file2}\" ({}, {}).",
             r1[0], r1[1], r2[0], r2[1]
         )));
     }
-    if im1.n_channels() != im2.n_channels() {
+    if names1.len() != names2.len() {
         return Err(Incompatible::Size(format!(
             "{file1}: image channel count {} doesn't match \"{file2}\", {}.",
-            im1.n_channels(),
-            im2.n_channels()
+            names1.len(),
+            names2.len()
         )));
     }
-    if im1.channel_names() != im2.channel_names() {
+    if names1 != names2 {
         return Err(Incompatible::Other(format!(
             "{file1}: warning: image channel names \"{}\" don't match \"{file2}\" with \"{}\".",
-            im1.channel_names().join(", "),
-            im2.channel_names().join(", ")
+            names1.join(", "),
+            names2.join(", ")
         )));
     }
     if cs1 != cs2 {
@@ -618,6 +670,9 @@ pub fn run(argv: &[String], ctx: &mut Ctx) -> Result<i32, Failure> {
             1
         }
     };
+    if let Some(code) = run_streamed(&o, ctx) {
+        return Ok(code);
+    }
     let read = |file: &str| crate::image::read(Path::new(file));
 
     let ref_read = read(&o.reference_file);
@@ -665,6 +720,20 @@ pub fn run(argv: &[String], ctx: &mut Ctx) -> Result<i32, Failure> {
         Ok(c) => c,
         Err(msg) => return Ok(fail(ctx, &format!("{}: {msg}", o.reference_file), EXIT_NOT_COMPARABLE)),
     };
+    let code = print_outcome(&o, &c, (image.width() * image.height()) as u64, ctx);
+    let differ = c.error.max_value() != 0.0;
+    if let (true, Some(error_image)) = (differ, &c.error_image) {
+        if let Err(e) = crate::image::write(error_image, &metadata, Path::new(&o.outfile)) {
+            print_error(ctx.err, &e.to_string());
+            return Ok(if idiff { EXIT_FILE } else { 1 });
+        }
+    }
+    Ok(code)
+}
+
+/// The infinity warnings, pbrt-v4's report when the images differ and the
+/// idiff lines; returns the exit code.
+fn print_outcome(o: &Options, c: &Comparison, n_pixels: u64, ctx: &mut Ctx) -> i32 {
     if c.image_infinities > 0 {
         print_warning(ctx.err, &format!("{}: clamped {} infinite pixel values.", o.image_file, c.image_infinities));
     }
@@ -674,16 +743,14 @@ pub fn run(argv: &[String], ctx: &mut Ctx) -> Result<i32, Failure> {
             &format!("{}: clamped {} infinite pixel values.", o.reference_file, c.reference_infinities),
         );
     }
-
     let differ = c.error.max_value() != 0.0;
     if differ {
-        let _ = write!(ctx.out, "{}", report(&o.image_file, &o.reference_file, o.metric, &c));
+        let _ = write!(ctx.out, "{}", report(&o.image_file, &o.reference_file, o.metric, c));
     }
-    let code = match &o.thresholds {
+    match &o.thresholds {
         None => i32::from(differ),
         Some(t) => {
             let (n_warn, n_fail) = c.over.unwrap_or((0, 0));
-            let n_pixels = (image.width() * image.height()) as u64;
             let pct = |n: u64| printf_g(100.0 * n as f64 / n_pixels.max(1) as f64, 0, Some(3));
             let v = verdict(n_warn, n_fail, n_pixels, t);
             let _ = writeln!(ctx.out, "\t{n_warn} pixels ({}%) over {}", pct(n_warn), printf_g(t.warn as f64, 0, None));
@@ -691,12 +758,50 @@ pub fn run(argv: &[String], ctx: &mut Ctx) -> Result<i32, Failure> {
             let _ = writeln!(ctx.out, "{}", v.word());
             v as i32
         }
-    };
-    if let (true, Some(error_image)) = (differ, &c.error_image) {
-        if let Err(e) = crate::image::write(error_image, &metadata, Path::new(&o.outfile)) {
-            print_error(ctx.err, &e.to_string());
-            return Ok(if idiff { EXIT_FILE } else { 1 });
-        }
     }
-    Ok(code)
+}
+
+/// The whole command through [`compare_streamed`] when it applies: two EXR
+/// files of the kind `ExrLines` reads, no crop, no error image, not FLIP,
+/// the channels found and the images comparable. `None` otherwise, or on
+/// any problem with the files, and the general path then does the work
+/// (and reports the problem).
+fn run_streamed(o: &Options, ctx: &mut Ctx) -> Option<i32> {
+    let is_exr = |f: &str| Path::new(f).extension().is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+    if o.crop.is_some() || !o.outfile.is_empty() || o.metric == Metric::Flip {
+        return None;
+    }
+    if !is_exr(&o.image_file) || !is_exr(&o.reference_file) {
+        return None;
+    }
+    let (ref_bytes, bytes) = rayon::join(|| std::fs::read(&o.reference_file), || std::fs::read(&o.image_file));
+    let (ref_bytes, bytes) = (ref_bytes.ok()?, bytes.ok()?);
+    // Warnings (an unknown colour space) are printed by the general path
+    // when it runs; keep them back until this one is known to apply.
+    let mut ref_reporter = Reporter::silent();
+    let mut reporter = Reporter::silent();
+    let reference = open_lines(&ref_bytes, &o.reference_file, &mut ref_reporter).ok()??;
+    let image = open_lines(&bytes, &o.image_file, &mut reporter).ok()??;
+    let wanted: Vec<&str> = o.channels.split(',').collect();
+    let find = |names: &[String]| -> Option<Vec<usize>> {
+        wanted.iter().map(|w| names.iter().position(|n| n == w)).collect()
+    };
+    let (ref_channels, channels) = (find(reference.channel_names())?, find(image.channel_names())?);
+    let names = |l: &ExrLines, ch: &[usize]| -> Vec<String> { ch.iter().map(|&i| l.channel_names()[i].clone()).collect() };
+    let (ref_names, image_names) = (names(&reference, &ref_channels), names(&image, &channels));
+    check_shapes(
+        &o.image_file,
+        (image.resolution(), &image_names),
+        image.metadata().get_color_space(),
+        &o.reference_file,
+        (reference.resolution(), &ref_names),
+        reference.metadata().get_color_space(),
+    )
+    .ok()?;
+    let c = compare_streamed(&image, &channels, &reference, &ref_channels, o.metric, o.thresholds.as_ref())?;
+    for d in ref_reporter.diagnostics.iter().chain(&reporter.diagnostics) {
+        eprintln!("{}", d.colored());
+    }
+    let res = image.resolution();
+    Some(print_outcome(o, &c, res[0] as u64 * res[1] as u64, ctx))
 }
