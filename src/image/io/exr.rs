@@ -25,7 +25,8 @@
 //! images to half first, writes the channels sorted by name as EXR requires
 //! (in-memory order is unchanged), attributes in name order as OpenEXR does,
 //! ZIP-compressed blocks of 16 scan lines (OpenEXR's default compression;
-//! a block that does not shrink is stored raw, as OpenEXR does), the display
+//! a block that deflate shrinks by less than 1/16 is stored raw, see
+//! [`RAW_UNLESS_SAVED`]), the display
 //! window from `full_resolution` (else the image size), the data window
 //! from `pixel_bounds` (else the image), the attributes above, and
 //! `chromaticities` only when the colour space is not sRGB (pbrt-v4's
@@ -684,13 +685,24 @@ fn interleave<T: Copy + Default + Send + Sync>(planes: &[&[T]], w: usize, h: usi
     out
 }
 
-/// The deflate level for ZIP blocks. OpenEXR's default is 4. Measured with
-/// `examples/image_bench.rs` (1024² noisy float RGB, 2 cores): the `exr`
-/// crate's writer at level 4 gave 24 MB/s and a file of 94 % of the raw
-/// size; this writer at level 1 gives 58 MB/s and 99 % (half data: 2.5 MB
-/// either way). Float render output has noisy mantissas that deflate barely
-/// shrinks at any level, so speed wins.
-const ZIP_LEVEL: u32 = 1;
+/// The deflate level for ZIP blocks, compressed with libdeflate (not
+/// flate2, whose level 1 means different things by backend: with zlib-rs,
+/// which another dependency switches on, it is a static-Huffman quick mode
+/// that left 4K half files 37 % larger). OpenEXR's default is 4. Measured
+/// with `examples/image_bench.rs` on 4096² RGB with 1 % noise, idle 2 cores:
+/// half data 185 MB/s and 37 % of raw size (the `exr` crate's writer at
+/// level 4: 24 MB/s for float). Float render output has noisy mantissas
+/// that deflate barely shrinks at any level, so speed wins.
+const ZIP_LEVEL: i32 = 1;
+/// A ZIP block is kept compressed only when deflate saves at least
+/// 1/`RAW_UNLESS_SAVED` of it (6.25 %); otherwise it is stored raw, which
+/// every OpenEXR reader accepts. OpenEXR stores raw only blocks that do not
+/// shrink at all. Noisy float renders save about 1 % (see [`ZIP_LEVEL`]),
+/// and inflating them is most of the cost of reading them: `imgtool diff` of
+/// two 4K float files took 0.88 s with such blocks compressed and 0.21 s
+/// raw, for files 1–6 % larger. Half data and images with smooth regions compress
+/// far better and are unaffected.
+const RAW_UNLESS_SAVED: usize = 16;
 /// Scan lines per ZIP block (OpenEXR's ZIP_COMPRESSION).
 const ZIP_LINES: usize = 16;
 
@@ -761,7 +773,6 @@ pub(super) fn write(
         let half = image.convert_to_format(PixelFormat::Half, image.encoding());
         return write(&half, md, name, reporter);
     }
-    use std::io::Write as _;
     let err = |m: String| ImageError::format(name, format!("error writing EXR: {m}"));
     let (w, h) = (image.width(), image.height());
     let nc = image.n_channels();
@@ -898,13 +909,19 @@ pub(super) fn write(
                     }
                 }
             }
-            let mut z =
-                flate2::write::ZlibEncoder::new(Vec::with_capacity(raw.len() / 2), flate2::Compression::new(ZIP_LEVEL));
-            let packed = z.write_all(&zip_predict(&raw)).and_then(|_| z.finish());
-            // A block that does not shrink is stored raw, as OpenEXR does
-            // (readers recognise it by its size).
+            let predicted = zip_predict(&raw);
+            let mut z = libdeflater::Compressor::new(libdeflater::CompressionLvl::new(ZIP_LEVEL).unwrap_or_default());
+            let mut packed = vec![0u8; z.zlib_compress_bound(predicted.len())];
+            let packed = z.zlib_compress(&predicted, &mut packed).map(|n| {
+                packed.truncate(n);
+                packed
+            });
+            // A block that deflate shrinks by less than RAW_UNLESS_SAVED is
+            // stored raw (readers recognise that by its size, as for
+            // OpenEXR's own raw blocks, which it writes when a block does
+            // not shrink at all).
             let data = match packed {
-                Ok(p) if p.len() < raw.len() => p,
+                Ok(p) if p.len() < raw.len() - raw.len() / RAW_UNLESS_SAVED => p,
                 _ => raw,
             };
             let mut chunk = Vec::with_capacity(data.len() + 8);
