@@ -3,6 +3,8 @@
 //! T-junctions), Euler's formula, area of a planar mesh, linear uv fields,
 //! exact moves along normals, and hand-worked splits.
 
+mod common;
+
 use std::collections::HashMap;
 
 use glam::Vec3;
@@ -13,32 +15,9 @@ use pbrt::mesh::displace::{
 use pbrt::mesh::Mesh;
 
 fn octahedron() -> TriMesh {
-    let positions = vec![
-        Vec3::X,
-        Vec3::NEG_X,
-        Vec3::Y,
-        Vec3::NEG_Y,
-        Vec3::Z,
-        Vec3::NEG_Z,
-    ];
-    // Counter-clockwise seen from outside.
-    let triangles = vec![
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
+    let (positions, triangles) = common::geometry::octahedron();
     let uvs = positions.iter().map(|p| [p.x, p.y]).collect();
-    TriMesh {
-        positions,
-        triangles,
-        uvs,
-        ..TriMesh::default()
-    }
+    TriMesh { positions, triangles, uvs, ..TriMesh::default() }
 }
 
 /// The unit square in z = 0 as two triangles, uv = (x, y).

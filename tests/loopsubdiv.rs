@@ -9,6 +9,8 @@
 //! trimesh's independent Loop implementation (fixtures in
 //! `tests/data/loopsubdiv/`, made by `make_fixtures.py` there).
 
+mod common;
+
 use std::collections::{HashMap, HashSet};
 
 use glam::{Mat3, Vec3};
@@ -17,27 +19,7 @@ use pbrt::scene::paramdict::ParameterDictionary;
 use pbrt::scene::{FileLoc, ParsedParameter};
 use pbrt::shapes::loopsubdiv::{create, loop_refine, loop_subdivide, LoopError};
 
-fn octahedron() -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let p = vec![
-        Vec3::X,
-        Vec3::NEG_X,
-        Vec3::Y,
-        Vec3::NEG_Y,
-        Vec3::Z,
-        Vec3::NEG_Z,
-    ];
-    let t = vec![
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
-    (p, t)
-}
+use common::geometry::octahedron;
 
 fn icosahedron() -> (Vec<Vec3>, Vec<[u32; 3]>) {
     let g = (1.0 + 5f32.sqrt()) / 2.0;

@@ -1,6 +1,8 @@
 //! Helpers shared by the `imgtool` integration tests: run the tool in memory
-//! and make fresh temporary folders.
+//! and make fresh temporary folders; `geometry` holds mesh fixtures.
 #![allow(dead_code)]
+
+pub mod geometry;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};

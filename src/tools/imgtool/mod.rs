@@ -22,33 +22,7 @@ pub mod scalenormalmap;
 pub mod splitn;
 pub mod whitebalance;
 
-/// Where a subcommand writes.
-pub struct Ctx<'a> {
-    pub out: &'a mut dyn Write,
-    pub err: &'a mut dyn Write,
-}
-
-/// How a subcommand failed.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Failure {
-    /// A command-line mistake: `imgtool <cmd>: <msg>`, a blank line, the
-    /// command's usage and options (pbrt-v4 `usage`), exit 1.
-    Usage(String),
-    /// A fatal error: `Error: <msg>` (pbrt-v4 `ErrorExit`), exit 1.
-    Fatal(String),
-}
-
-impl From<crate::util::args::ArgError> for Failure {
-    fn from(e: crate::util::args::ArgError) -> Failure {
-        Failure::Usage(e.to_string())
-    }
-}
-
-impl From<crate::image::ImageError> for Failure {
-    fn from(e: crate::image::ImageError) -> Failure {
-        Failure::Fatal(e.to_string())
-    }
-}
+pub use super::{Ctx, Failure};
 
 /// A subcommand's help: `usage` follows `imgtool `, `description` is the
 /// one-paragraph summary of the command list, `options` the flag list

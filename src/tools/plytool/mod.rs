@@ -12,7 +12,6 @@
 //! One deviation: the command list also names `convert`, which pbrt-v4's
 //! plytool does not have.
 
-use std::io::Write;
 
 pub mod cat;
 pub mod convert;
@@ -20,32 +19,7 @@ pub mod displace;
 pub mod info;
 pub mod split;
 
-/// Where a subcommand writes.
-pub struct Ctx<'a> {
-    pub out: &'a mut dyn Write,
-    pub err: &'a mut dyn Write,
-}
-
-/// How a subcommand failed.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Failure {
-    /// A command-line mistake (pbrt-v4 `usage(msg)`).
-    Usage(String),
-    /// A fatal error (pbrt-v4 `ErrorExit`).
-    Fatal(String),
-}
-
-impl From<crate::util::args::ArgError> for Failure {
-    fn from(e: crate::util::args::ArgError) -> Failure {
-        Failure::Usage(e.to_string())
-    }
-}
-
-impl From<crate::mesh::ply::PlyError> for Failure {
-    fn from(e: crate::mesh::ply::PlyError) -> Failure {
-        Failure::Fatal(e.to_string())
-    }
-}
+pub use super::{Ctx, Failure};
 
 /// pbrt-v4's `help()` text (with our `convert` added to the list).
 pub const HELP: &str = r#"plytool provides a number of operations on PLY meshes.
