@@ -11,6 +11,8 @@ pub mod mesh;
 pub mod samplers;
 pub mod scene;
 pub mod shapes;
+pub mod render;
 pub mod spectrum;
+pub mod textures;
 pub mod tools;
 pub mod util;

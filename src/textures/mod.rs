@@ -1,0 +1,177 @@
+//! Textures (book chapter 10; pbrt-v4 `textures.{h,cpp}`, `mipmap.{h,cpp}`):
+//! float and spectrum textures behind two enums (`match` dispatch), the
+//! texture-space mappings, and the named textures of a scene.
+//!
+//! Evaluation takes a [`TextureEvalContext`] (position, uv and their
+//! screen-space derivatives, which drive filtering) and, for spectrum
+//! textures, the sampled wavelengths.
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+
+use glam::{Vec2, Vec3};
+
+use crate::geometry::interaction::{Interaction, SurfaceInteraction};
+use crate::render::spectra::spectrum_from_value;
+use crate::scene::paramdict::{FloatTextureParam, ParameterDictionary, SpectrumTextureParam, SpectrumType};
+use crate::scene::Result;
+use crate::spectrum::{SampledSpectrum, SampledWavelengths, Spectrum};
+use crate::util::error::Reporter;
+
+/// Where a texture is evaluated (pbrt-v4 `TextureEvalContext`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TextureEvalContext {
+    pub p: Vec3,
+    pub dpdx: Vec3,
+    pub dpdy: Vec3,
+    pub n: Vec3,
+    pub uv: Vec2,
+    pub dudx: f32,
+    pub dudy: f32,
+    pub dvdx: f32,
+    pub dvdy: f32,
+    pub face_index: i32,
+}
+
+impl TextureEvalContext {
+    /// The context at a surface hit (its screen-space derivatives as set
+    /// from the ray differentials).
+    pub fn from_si(si: &SurfaceInteraction) -> TextureEvalContext {
+        TextureEvalContext {
+            p: si.p(),
+            dpdx: si.dpdx,
+            dpdy: si.dpdy,
+            n: si.n,
+            uv: si.uv,
+            dudx: si.dudx,
+            dudy: si.dudy,
+            dvdx: si.dvdx,
+            dvdy: si.dvdy,
+            face_index: si.face_index,
+        }
+    }
+
+    /// The context at a plain interaction (no derivatives), as alpha tests
+    /// and area lights use.
+    pub fn from_interaction(intr: &Interaction) -> TextureEvalContext {
+        TextureEvalContext {
+            p: intr.p(),
+            n: intr.n,
+            uv: intr.uv,
+            ..Default::default()
+        }
+    }
+}
+
+/// A texture returning a float (pbrt-v4 `FloatTexture`).
+#[derive(Clone, Debug)]
+pub enum FloatTexture {
+    Constant(f32),
+}
+
+impl FloatTexture {
+    /// The value at `ctx`.
+    #[inline]
+    pub fn evaluate(&self, _ctx: &TextureEvalContext) -> f32 {
+        match self {
+            FloatTexture::Constant(v) => *v,
+        }
+    }
+}
+
+/// A texture returning a spectrum (pbrt-v4 `SpectrumTexture`).
+#[derive(Clone, Debug)]
+pub enum SpectrumTexture {
+    Constant(Spectrum),
+}
+
+impl SpectrumTexture {
+    /// The values at `ctx` for the four wavelengths.
+    #[inline]
+    pub fn evaluate(&self, _ctx: &TextureEvalContext, lambda: &SampledWavelengths) -> SampledSpectrum {
+        match self {
+            SpectrumTexture::Constant(s) => s.sample(lambda),
+        }
+    }
+}
+
+/// The scene's named textures (pbrt-v4 `NamedTextures`): float textures and
+/// each spectrum texture in its albedo, unbounded and illuminant forms
+/// (RGB values become different spectra in each).
+#[derive(Clone, Debug, Default)]
+pub struct NamedTextures {
+    pub float: HashMap<String, Arc<FloatTexture>>,
+    pub albedo: HashMap<String, Arc<SpectrumTexture>>,
+    pub unbounded: HashMap<String, Arc<SpectrumTexture>>,
+    pub illuminant: HashMap<String, Arc<SpectrumTexture>>,
+}
+
+impl NamedTextures {
+    /// The spectrum textures of type `ty`.
+    pub fn spectrum_map(&self, ty: SpectrumType) -> &HashMap<String, Arc<SpectrumTexture>> {
+        match ty {
+            SpectrumType::Albedo => &self.albedo,
+            SpectrumType::Unbounded => &self.unbounded,
+            SpectrumType::Illuminant => &self.illuminant,
+        }
+    }
+
+    /// The float texture parameter `name` of `params` (a `texture`
+    /// reference or a `float` constant), or `None` when absent (pbrt-v4
+    /// `GetFloatTextureOrNull`).
+    pub fn float_param_or_none(&self, params: &ParameterDictionary, name: &str) -> Result<Option<Arc<FloatTexture>>> {
+        let exists = |n: &str| self.float.contains_key(n);
+        Ok(match params.get_float_texture_or_none(name, &exists)? {
+            None => None,
+            Some(FloatTextureParam::Value(v)) => Some(Arc::new(FloatTexture::Constant(v))),
+            Some(FloatTextureParam::Texture(t)) => self.float.get(&t).cloned(),
+        })
+    }
+
+    /// As [`NamedTextures::float_param_or_none`], a constant `default` when
+    /// absent (pbrt-v4 `GetFloatTexture`).
+    pub fn float_param(&self, params: &ParameterDictionary, name: &str, default: f32) -> Result<Arc<FloatTexture>> {
+        Ok(self
+            .float_param_or_none(params, name)?
+            .unwrap_or_else(|| Arc::new(FloatTexture::Constant(default))))
+    }
+
+    /// The spectrum texture parameter `name` (a `texture` reference or an
+    /// `rgb`/`spectrum`/`blackbody` constant of type `ty`), or `None` when
+    /// absent (pbrt-v4 `GetSpectrumTextureOrNull`).
+    pub fn spectrum_param_or_none(
+        &self,
+        params: &ParameterDictionary,
+        name: &str,
+        ty: SpectrumType,
+        search_dir: Option<&Path>,
+        reporter: &mut Reporter,
+    ) -> Result<Option<Arc<SpectrumTexture>>> {
+        let map = self.spectrum_map(ty);
+        let exists = |n: &str| map.contains_key(n);
+        Ok(match params.get_spectrum_texture_or_none(name, ty, &exists, reporter)? {
+            None => None,
+            Some(SpectrumTextureParam::Value(v)) => Some(Arc::new(SpectrumTexture::Constant(
+                spectrum_from_value(&v, ty, search_dir, params.loc(name))?,
+            ))),
+            Some(SpectrumTextureParam::Texture(t)) => map.get(&t).cloned(),
+        })
+    }
+
+    /// As [`NamedTextures::spectrum_param_or_none`], a constant `default`
+    /// when absent (pbrt-v4 `GetSpectrumTexture`).
+    pub fn spectrum_param(
+        &self,
+        params: &ParameterDictionary,
+        name: &str,
+        default: Spectrum,
+        ty: SpectrumType,
+        search_dir: Option<&Path>,
+        reporter: &mut Reporter,
+    ) -> Result<Arc<SpectrumTexture>> {
+        Ok(self
+            .spectrum_param_or_none(params, name, ty, search_dir, reporter)?
+            .unwrap_or_else(|| Arc::new(SpectrumTexture::Constant(default))))
+    }
+}
