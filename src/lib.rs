@@ -4,9 +4,17 @@
 //! `scene`, then the render objects (later issues), `tools`.
 
 pub mod accel;
+pub mod cameras;
+pub mod bxdfs;
 pub mod color;
+pub mod film;
+pub mod filters;
 pub mod geometry;
 pub mod image;
+pub mod integrators;
+pub mod lights;
+pub mod lightsamplers;
+pub mod materials;
 pub mod mesh;
 pub mod samplers;
 pub mod scene;

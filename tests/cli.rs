@@ -1,6 +1,6 @@
 //! End-to-end tests of the `pbrt` binary: its command line (spec §1.0,
-//! §1.1; pbrt-v4 `cmd/pbrt.cpp`, `util/args.h`), the plain run that stops
-//! before rendering, `--format` on files and stdin, and the error corpus in
+//! §1.1; pbrt-v4 `cmd/pbrt.cpp`, `util/args.h`), the plain run that renders
+//! and writes its image, `--format` on files and stdin, and the error corpus in
 //! `tests/data/scenes/errors/`, whose expected messages and locations were
 //! taken from pbrt-v4's source (see each file's header), not from our output.
 
@@ -8,7 +8,16 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-const NOT_AVAILABLE: &str = "rendering is not available in this build yet";
+/// A fresh output image path, and the flags that render only a 2x2 corner
+/// into it (so that a plain run in the corpus folder writes nothing there).
+fn tiny_render_args(tag: &str) -> (PathBuf, Vec<String>) {
+    let dir = std::env::temp_dir().join(format!("pbrt-rs-cli-{}-{}", tag, std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("out.exr");
+    let _ = std::fs::remove_file(&out);
+    let args = vec!["--outfile".to_string(), out.to_string_lossy().into_owned(), "--pixelbounds".into(), "0,2,0,2".into()];
+    (out, args)
+}
 
 fn pbrt() -> Command {
     Command::new(env!("CARGO_BIN_EXE_pbrt"))
@@ -157,13 +166,12 @@ fn option_consistency_errors() {
         assert_eq!(code(&o), 1, "{:?}", args);
         let e = stderr(&o);
         assert!(e.lines().any(|l| l == format!("Error: {}", msg)), "{:?}: {}", args, e);
-        assert!(!e.contains(NOT_AVAILABLE), "{:?}", args);
         assert!(stdout(&o).starts_with("pbrt-rs version "), "the banner comes first, as in pbrt-v4");
     }
 }
 
-/// `=`, one dash, and name normalisation: every spelling is accepted
-/// (the run gets as far as "rendering is not available").
+/// `=`, one dash, and name normalisation: every spelling is accepted and
+/// the scene renders (only the missing MSE reference image stops it).
 #[test]
 fn argument_spellings() {
     let spellings: &[&[&str]] = &[
@@ -192,41 +200,53 @@ fn argument_spellings() {
         &["--disable-wavelength-jitter", "--disable-image-textures"],
     ];
     for args in spellings {
+        let (out, extra) = tiny_render_args("spellings");
         let mut v = args.to_vec();
+        v.extend(extra.iter().map(String::as_str));
         v.push("minimal.pbrt");
         let o = run(&v);
-        assert_eq!(code(&o), 2, "{:?}: {}", args, stderr(&o));
-        assert!(stderr(&o).contains(NOT_AVAILABLE));
+        if args.contains(&"ref.exr") {
+            assert_eq!(code(&o), 1, "{:?}: {}", args, stderr(&o));
+            assert!(stderr(&o).contains("ref.exr"), "{}", stderr(&o));
+            continue;
+        }
+        assert_eq!(code(&o), 0, "{:?}: {}", args, stderr(&o));
+        assert!(out.exists(), "{:?}: no image written", args);
     }
 }
 
 #[test]
-fn plain_run_summarises_and_exits_2() {
-    let o = run(&["options_block.pbrt"]);
-    assert_eq!(code(&o), 2, "{}", stderr(&o));
-    let out = stdout(&o);
-    assert!(out.starts_with("pbrt-rs version "), "banner: {}", out);
-    let e = stderr(&o);
-    assert_eq!(e.matches(NOT_AVAILABLE).count(), 1, "{}", e);
-    assert!(!e.contains("Error"), "{}", e);
-    // The summary names what options_block.pbrt sets.
-    for word in ["perspective", "rgb", "halton", "mitchell", "path", "bvh", "sphere", "point"] {
-        assert!(out.contains(word), "summary lacks {}: {}", word, out);
-    }
+fn plain_run_renders_and_writes_the_image() {
+    let (out, extra) = tiny_render_args("plain");
+    let mut v: Vec<&str> = extra.iter().map(String::as_str).collect();
+    v.push("instances.pbrt");
+    let o = run(&v);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(stdout(&o).starts_with("pbrt-rs version "), "banner: {}", stdout(&o));
+    assert!(!stderr(&o).contains("Error"), "{}", stderr(&o));
+    let img = pbrt::image::io::read(&out).expect("the image is written").image;
+    assert_eq!(img.resolution(), [2, 2]);
 
-    let q = run(&["--quiet", "options_block.pbrt"]);
-    assert_eq!(code(&q), 2);
+    let (out, extra) = tiny_render_args("quiet");
+    let mut v: Vec<&str> = vec!["--quiet"];
+    v.extend(extra.iter().map(String::as_str));
+    v.push("instances.pbrt");
+    let q = run(&v);
+    assert_eq!(code(&q), 0);
     assert!(!stdout(&q).contains("pbrt-rs version"), "--quiet drops the banner");
-    assert!(stderr(&q).contains(NOT_AVAILABLE));
+    assert!(out.exists());
 }
 
 #[test]
 fn plain_run_reads_stdin() {
     let text = b"WorldBegin\nShape \"sphere\"\n";
     for args in [&[][..], &["-"]] {
-        let o = run_in(&scenes_dir(), args, Some(text));
-        assert_eq!(code(&o), 2, "{:?}: {}", args, stderr(&o));
-        assert!(stdout(&o).contains("sphere"));
+        let (out, extra) = tiny_render_args("stdin");
+        let mut v: Vec<&str> = extra.iter().map(String::as_str).collect();
+        v.extend_from_slice(args);
+        let o = run_in(&scenes_dir(), &v, Some(text));
+        assert_eq!(code(&o), 0, "{:?}: {}", args, stderr(&o));
+        assert!(out.exists());
     }
 }
 
@@ -266,20 +286,44 @@ fn format_on_a_file_and_on_stdin() {
     }
 }
 
-/// Every valid scene: a plain run builds it without errors; `--format`
-/// succeeds, is a fixed point, and its output builds to the same summary.
+/// Scenes of the valid corpus that parse and build but stop when their
+/// render objects are created, as they would in pbrt-v4 (or for want of a
+/// later issue), with the error expected.
+const STOPS_AT_CREATION: &[(&str, &str)] = &[
+    // Syntax tests: "float sigma" (pbrt-v3's diffuse) and the "string note"
+    // parameters are unused parameters, an error in pbrt-v4 too.
+    ("syntax.pbrt", "syntax.pbrt:20:54: \"sigma\": unused parameter."),
+    // Option "msereferenceimage" names a file that does not exist.
+    ("options_block.pbrt", "ref.exr"),
+    // Layered materials and participating media come with later issues.
+    ("textures_materials.pbrt", "coateddiffuse: material type not yet supported"),
+    ("media_lights.pbrt", "not supported by this build of pbrt-rs yet"),
+];
+
+/// Every valid scene: a plain run renders it without errors (or stops with
+/// the error [`STOPS_AT_CREATION`] expects); `--format` succeeds, is a fixed
+/// point, and its output renders the same way. (That the formatted text
+/// builds to an equal scene description is `tests/scene_corpus.rs`'s.)
 #[test]
 fn valid_corpus() {
     let dir = scenes_dir().join("valid");
     let mut failures = Vec::new();
     for name in valid_scenes() {
-        let o = run(&["--quiet", &name]);
+        let (_, extra) = tiny_render_args("valid");
+        let mut v: Vec<&str> = vec!["--quiet"];
+        v.extend(extra.iter().map(String::as_str));
+        let mut plain = v.clone();
+        plain.push(&name);
+        let o = run(&plain);
         let e = stderr(&o);
-        if code(&o) != 2 || e.contains("Error") {
+        let ok = match STOPS_AT_CREATION.iter().find(|(n, _)| *n == name) {
+            Some((_, msg)) => code(&o) == 1 && e.contains(msg),
+            None => code(&o) == 0 && !e.contains("Error"),
+        };
+        if !ok {
             failures.push(format!("{}: plain run: status {} stderr {}", name, code(&o), e));
             continue;
         }
-        let summary = stdout(&o);
         let f1 = run(&["--format", &name]);
         if code(&f1) != 0 {
             failures.push(format!("{}: --format: status {} stderr {}", name, code(&f1), stderr(&f1)));
@@ -289,15 +333,9 @@ fn valid_corpus() {
         if code(&f2) != 0 || f2.stdout != f1.stdout {
             failures.push(format!("{}: --format is not a fixed point", name));
         }
-        let r = run_in(&dir, &["--quiet"], Some(&f1.stdout));
-        if code(&r) != 2 || stdout(&r) != summary {
-            failures.push(format!(
-                "{}: formatted text builds differently:\n{}\nvs\n{}{}",
-                name,
-                summary,
-                stdout(&r),
-                stderr(&r)
-            ));
+        let r = run_in(&dir, &v, Some(&f1.stdout));
+        if code(&r) != code(&o) {
+            failures.push(format!("{}: formatted text renders differently: {}", name, stderr(&r)));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
@@ -379,7 +417,10 @@ fn error_corpus_messages_and_locations() {
         assert!(!expects.is_empty(), "{}: no expectation", name);
         // Not --quiet: it hides the deferred errors (pbrt-v4 prints them
         // with Error(), which --quiet silences).
-        let o = run_in(&dir, &[name], None);
+        let (_, extra) = tiny_render_args("errors");
+        let mut v: Vec<&str> = extra.iter().map(String::as_str).collect();
+        v.push(name);
+        let o = run_in(&dir, &v, None);
         let err = stderr(&o);
         if code(&o) != status {
             failures.push(format!("{}: exit status {} (want {}); stderr:\n{}", name, code(&o), status, err));
@@ -399,9 +440,6 @@ fn error_corpus_messages_and_locations() {
             if !found {
                 failures.push(format!("{}: missing {:?}; stderr:\n{}", name, e, err));
             }
-        }
-        if status == 1 && err.contains(NOT_AVAILABLE) {
-            failures.push(format!("{}: a fatal error must stop before the not-available message", name));
         }
     }
     assert!(
@@ -475,10 +513,14 @@ fn quiet_keeps_only_fatal_errors() {
     let lines: Vec<String> = stderr(&o).lines().map(str::to_string).collect();
     assert_eq!(lines, ["Error: Fatal errors during scene construction"]);
 
-    let o = run_in(&dir, &["--quiet", "gs_color_space_unknown.pbrt"], None);
-    assert_eq!(code(&o), 2);
+    let (out, extra) = tiny_render_args("quiet-errors");
+    let mut v: Vec<&str> = vec!["--quiet"];
+    v.extend(extra.iter().map(String::as_str));
+    v.push("gs_color_space_unknown.pbrt");
+    let o = run_in(&dir, &v, None);
+    assert_eq!(code(&o), 0);
     assert!(!stderr(&o).contains("Error"), "{}", stderr(&o));
-    assert!(stdout(&o).contains("shapes"), "the summary is still printed");
+    assert!(out.exists(), "the scene still renders");
 
     let o = run_in(&dir, &["--quiet", "syn_unknown_directive.pbrt"], None);
     assert_eq!(code(&o), 1);
@@ -503,9 +545,12 @@ fn toply_writes_ply_files_in_the_current_directory() {
     let ply = std::fs::read(dir.join("mesh_00001.ply")).expect("PLY written");
     assert!(ply.starts_with(b"ply\n"));
 
-    let built = run_in(&dir, &["--quiet"], Some(out.as_bytes()));
-    assert_eq!(code(&built), 2, "{}", stderr(&built));
-    assert!(stdout(&built).contains("plymesh"));
+    let (image, extra) = tiny_render_args("toply");
+    let mut v: Vec<&str> = vec!["--quiet"];
+    v.extend(extra.iter().map(String::as_str));
+    let built = run_in(&dir, &v, Some(out.as_bytes()));
+    assert_eq!(code(&built), 0, "{}", stderr(&built));
+    assert!(image.exists(), "the rewritten scene renders");
 
     let mut cmd = pbrt();
     let o = cmd

@@ -15,7 +15,7 @@ use glam::{Vec2, Vec3};
 use super::interval::Point3fi;
 use super::ray::{MediumInterface, MediumRef, Ray, RayDifferential};
 use super::transform_fi;
-use super::vecmath::{face_forward, next_float_down, next_float_up};
+use super::vecmath::{difference_of_products, face_forward, next_float_down, next_float_up};
 use crate::util::transform::Transform;
 
 /// How far short of the target a shadow ray stops (`t_max = 1 -
@@ -234,6 +234,13 @@ pub struct SurfaceInteraction {
     pub dvdx: f32,
     pub dudy: f32,
     pub dvdy: f32,
+    /// The material of the primitive hit (an index into the scene's
+    /// materials; `None` for an `interface` material or before the
+    /// primitive sets it).
+    pub material: Option<u32>,
+    /// The area light of the primitive hit (an index into the scene's
+    /// lights), if it emits.
+    pub area_light: Option<u32>,
 }
 
 impl SurfaceInteraction {
@@ -385,7 +392,108 @@ impl SurfaceInteraction {
             dvdx: self.dvdx,
             dudy: self.dudy,
             dvdy: self.dvdy,
+            material: self.material,
+            area_light: self.area_light,
         }
+    }
+
+    /// Estimates the screen-space derivatives of the point and of (u, v)
+    /// (pbrt-v4 `ComputeDifferentials`): from the ray's differentials where
+    /// they meet the tangent plane, else from `approximate` (the camera's
+    /// `Approximate_dp_dxy`). `disable` (`--disable-texture-filtering`)
+    /// zeroes them all.
+    pub fn compute_differentials(
+        &mut self,
+        ray: &RayDifferential,
+        disable: bool,
+        approximate: impl FnOnce(Vec3, Vec3, f32) -> (Vec3, Vec3),
+    ) {
+        if disable {
+            self.dudx = 0.0;
+            self.dudy = 0.0;
+            self.dvdx = 0.0;
+            self.dvdy = 0.0;
+            self.dpdx = Vec3::ZERO;
+            self.dpdy = Vec3::ZERO;
+            return;
+        }
+        let n = self.n;
+        let p = self.p();
+        if ray.has_differentials && n.dot(ray.rx_direction) != 0.0 && n.dot(ray.ry_direction) != 0.0 {
+            let d = -n.dot(p);
+            let tx = (-n.dot(ray.rx_origin) - d) / n.dot(ray.rx_direction);
+            let ty = (-n.dot(ray.ry_origin) - d) / n.dot(ray.ry_direction);
+            self.dpdx = ray.rx_origin + tx * ray.rx_direction - p;
+            self.dpdy = ray.ry_origin + ty * ray.ry_direction - p;
+        } else {
+            let (dx, dy) = approximate(p, n, self.time);
+            self.dpdx = dx;
+            self.dpdy = dy;
+        }
+        // Least squares for (du, dv) from dp = dpdu du + dpdv dv.
+        let (a00, a01, a11) = (self.dpdu.dot(self.dpdu), self.dpdu.dot(self.dpdv), self.dpdv.dot(self.dpdv));
+        let inv_det = 1.0 / difference_of_products(a00, a11, a01, a01);
+        let inv_det = if inv_det.is_finite() { inv_det } else { 0.0 };
+        let (b0x, b1x) = (self.dpdu.dot(self.dpdx), self.dpdv.dot(self.dpdx));
+        let (b0y, b1y) = (self.dpdu.dot(self.dpdy), self.dpdv.dot(self.dpdy));
+        let clamp = |v: f32| if v.is_finite() { v.clamp(-1e8, 1e8) } else { 0.0 };
+        self.dudx = clamp(difference_of_products(a11, b0x, a01, b1x) * inv_det);
+        self.dvdx = clamp(difference_of_products(a00, b1x, a01, b0x) * inv_det);
+        self.dudy = clamp(difference_of_products(a11, b0y, a01, b1y) * inv_det);
+        self.dvdy = clamp(difference_of_products(a00, b1y, a01, b0y) * inv_det);
+    }
+
+    /// The ray leaving in direction `wi` after scattering, with ray
+    /// differentials for perfectly specular reflection or transmission
+    /// (pbrt-v4 `SurfaceInteraction::SpawnRay(rayi, bsdf, wi, flags, eta)`;
+    /// `specular_reflection`/`specular_transmission` say which the sampled
+    /// lobe was, exactly).
+    pub fn spawn_ray_scattered(
+        &self,
+        rayi: &RayDifferential,
+        wi: Vec3,
+        specular_reflection: bool,
+        specular_transmission: bool,
+        eta: f32,
+    ) -> RayDifferential {
+        let mut rd = RayDifferential::new(self.spawn_ray(wi));
+        if rayi.has_differentials && (specular_reflection || specular_transmission) {
+            let mut n = self.shading.n;
+            let mut dndx = self.shading.dndu * self.dudx + self.shading.dndv * self.dvdx;
+            let mut dndy = self.shading.dndu * self.dudy + self.shading.dndv * self.dvdy;
+            let wo = self.wo;
+            let dwodx = -rayi.rx_direction - wo;
+            let dwody = -rayi.ry_direction - wo;
+            rd.has_differentials = true;
+            rd.rx_origin = self.p() + self.dpdx;
+            rd.ry_origin = self.p() + self.dpdy;
+            if specular_reflection {
+                let dx = dwodx.dot(n) + wo.dot(dndx);
+                let dy = dwody.dot(n) + wo.dot(dndy);
+                rd.rx_direction = wi - dwodx + 2.0 * (wo.dot(n) * dndx + dx * n);
+                rd.ry_direction = wi - dwody + 2.0 * (wo.dot(n) * dndy + dy * n);
+            } else {
+                if wo.dot(n) < 0.0 {
+                    n = -n;
+                    dndx = -dndx;
+                    dndy = -dndy;
+                }
+                let dx = dwodx.dot(n) + wo.dot(dndx);
+                let dy = dwody.dot(n) + wo.dot(dndy);
+                let mu = wo.dot(n) / eta - wi.dot(n).abs();
+                let k = 1.0 / eta + 1.0 / (eta * eta) * wo.dot(n) / wi.dot(n);
+                rd.rx_direction = wi - eta * dwodx + (mu * dndx + dx * k * n);
+                rd.ry_direction = wi - eta * dwody + (mu * dndy + dy * k * n);
+            }
+        }
+        if rd.rx_direction.length_squared() > 1e16
+            || rd.ry_direction.length_squared() > 1e16
+            || rd.rx_origin.length_squared() > 1e16
+            || rd.ry_origin.length_squared() > 1e16
+        {
+            rd.has_differentials = false;
+        }
+        rd
     }
 }
 

@@ -13,11 +13,11 @@ use std::f32::consts::PI;
 // ---------------------------------------------------------------------------
 // Floats
 
-/// The next float above `v` (pbrt-v4 `NextFloatUp`): +inf stays, -0 goes to
-/// the smallest positive value's neighbour through +0.
+/// The next float above `v` (pbrt-v4 `NextFloatUp`): +inf and NaN stay, -0
+/// goes to the smallest positive value's neighbour through +0.
 #[inline]
 pub fn next_float_up(v: f32) -> f32 {
-    if v.is_infinite() && v > 0.0 {
+    if v.is_nan() || (v.is_infinite() && v > 0.0) {
         return v;
     }
     let v = if v == -0.0 { 0.0 } else { v };
@@ -26,10 +26,10 @@ pub fn next_float_up(v: f32) -> f32 {
     f32::from_bits(bits)
 }
 
-/// The next float below `v` (pbrt-v4 `NextFloatDown`).
+/// The next float below `v` (pbrt-v4 `NextFloatDown`); -inf and NaN stay.
 #[inline]
 pub fn next_float_down(v: f32) -> f32 {
-    if v.is_infinite() && v < 0.0 {
+    if v.is_nan() || (v.is_infinite() && v < 0.0) {
         return v;
     }
     let v = if v == 0.0 { -0.0 } else { v };

@@ -1,12 +1,21 @@
-//! Textures (book chapter 10; pbrt-v4 `textures.{h,cpp}`, `mipmap.{h,cpp}`):
-//! float and spectrum textures behind two enums (`match` dispatch), the
-//! texture-space mappings, and the named textures of a scene.
+//! Textures (book chapter 10; pbrt-v4 `textures.{h,cpp}`, `util/mipmap`,
+//! `util/noise`): float and spectrum textures behind two enums (`match`
+//! dispatch), the texture-space mappings, and the named textures of a scene.
 //!
 //! Evaluation takes a [`TextureEvalContext`] (position, uv and their
 //! screen-space derivatives, which drive filtering) and, for spectrum
 //! textures, the sampled wavelengths.
+//!
+//! Files: `mapping.rs` (2D and 3D mappings), `mipmap.rs` (image pyramids,
+//! filters, the shared image cache), `noise.rs` (Perlin noise, FBm,
+//! turbulence), one file per texture class with its parameters
+//! (`scale.rs`, `mix.rs` (mix and directionmix), `bilerp.rs`,
+//! `checkerboard.rs`, `dots.rs`, `image.rs` (imagemap), `fbm.rs` (fbm,
+//! wrinkled, windy), `marble.rs`), and `create.rs` (the class dispatch and
+//! [`create_textures`]).
 
 use std::collections::HashMap;
+use std::ops::{Add, Mul};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -18,6 +27,31 @@ use crate::scene::paramdict::{FloatTextureParam, ParameterDictionary, SpectrumTe
 use crate::scene::Result;
 use crate::spectrum::{SampledSpectrum, SampledWavelengths, Spectrum};
 use crate::util::error::Reporter;
+
+pub mod bilerp;
+pub mod checkerboard;
+pub mod create;
+pub mod dots;
+pub mod fbm;
+pub mod image;
+pub mod mapping;
+pub mod marble;
+pub mod mipmap;
+pub mod mix;
+pub mod noise;
+pub mod scale;
+
+pub use bilerp::BilerpTexture;
+pub use checkerboard::{checkerboard, CheckerboardMapping, CheckerboardTexture};
+pub use create::{create_float_texture, create_spectrum_texture, create_textures, TextureParams};
+pub use dots::DotsTexture;
+pub use fbm::{FBmTexture, WindyTexture, WrinkledTexture};
+pub use image::{FloatImageTexture, ImageTextureBase, SpectrumImageTexture};
+pub use mapping::{Mapping2DKind, TexCoord2D, TexCoord3D, TextureMapping2D, TextureMapping3D};
+pub use marble::MarbleTexture;
+pub use mipmap::{FilterFunction, MIPMap, MIPMapFilterOptions};
+pub use mix::{DirectionMixTexture, MixTexture};
+pub use scale::ScaledTexture;
 
 /// Where a texture is evaluated (pbrt-v4 `TextureEvalContext`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -64,18 +98,67 @@ impl TextureEvalContext {
     }
 }
 
+/// What a texture returns, for the textures written once for both kinds
+/// (`f32` or [`SampledSpectrum`]).
+pub trait TextureValue: Copy + Add<Output = Self> + Mul<f32, Output = Self> {
+    fn zero() -> Self;
+}
+
+impl TextureValue for f32 {
+    #[inline]
+    fn zero() -> f32 {
+        0.0
+    }
+}
+
+impl TextureValue for SampledSpectrum {
+    #[inline]
+    fn zero() -> SampledSpectrum {
+        SampledSpectrum::splat(0.0)
+    }
+}
+
 /// A texture returning a float (pbrt-v4 `FloatTexture`).
 #[derive(Clone, Debug)]
 pub enum FloatTexture {
     Constant(f32),
+    Scaled(ScaledTexture<FloatTexture>),
+    Mix(MixTexture<FloatTexture>),
+    DirectionMix(DirectionMixTexture<FloatTexture>),
+    Bilerp(BilerpTexture<f32>),
+    Checkerboard(CheckerboardTexture<FloatTexture>),
+    Dots(DotsTexture<FloatTexture>),
+    Image(FloatImageTexture),
+    FBm(FBmTexture),
+    Wrinkled(WrinkledTexture),
+    Windy(WindyTexture),
 }
 
 impl FloatTexture {
     /// The value at `ctx`.
     #[inline]
-    pub fn evaluate(&self, _ctx: &TextureEvalContext) -> f32 {
+    pub fn evaluate(&self, ctx: &TextureEvalContext) -> f32 {
+        let eval = |t: &FloatTexture| t.evaluate(ctx);
         match self {
             FloatTexture::Constant(v) => *v,
+            FloatTexture::Scaled(t) => t.evaluate(ctx, eval),
+            FloatTexture::Mix(t) => t.evaluate(ctx, eval),
+            FloatTexture::DirectionMix(t) => t.evaluate(ctx, eval),
+            FloatTexture::Bilerp(t) => t.evaluate(ctx, |v| *v),
+            FloatTexture::Checkerboard(t) => t.evaluate(ctx, eval),
+            FloatTexture::Dots(t) => t.evaluate(ctx, eval),
+            FloatTexture::Image(t) => t.evaluate(ctx),
+            FloatTexture::FBm(t) => t.evaluate(ctx),
+            FloatTexture::Wrinkled(t) => t.evaluate(ctx),
+            FloatTexture::Windy(t) => t.evaluate(ctx),
+        }
+    }
+
+    /// The constant's value, for a constant texture.
+    pub fn as_constant(&self) -> Option<f32> {
+        match self {
+            FloatTexture::Constant(v) => Some(*v),
+            _ => None,
         }
     }
 }
@@ -84,14 +167,31 @@ impl FloatTexture {
 #[derive(Clone, Debug)]
 pub enum SpectrumTexture {
     Constant(Spectrum),
+    Scaled(ScaledTexture<SpectrumTexture>),
+    Mix(MixTexture<SpectrumTexture>),
+    DirectionMix(DirectionMixTexture<SpectrumTexture>),
+    Bilerp(BilerpTexture<Spectrum>),
+    Checkerboard(CheckerboardTexture<SpectrumTexture>),
+    Dots(DotsTexture<SpectrumTexture>),
+    Image(SpectrumImageTexture),
+    Marble(MarbleTexture),
 }
 
 impl SpectrumTexture {
     /// The values at `ctx` for the four wavelengths.
     #[inline]
-    pub fn evaluate(&self, _ctx: &TextureEvalContext, lambda: &SampledWavelengths) -> SampledSpectrum {
+    pub fn evaluate(&self, ctx: &TextureEvalContext, lambda: &SampledWavelengths) -> SampledSpectrum {
+        let eval = |t: &SpectrumTexture| t.evaluate(ctx, lambda);
         match self {
             SpectrumTexture::Constant(s) => s.sample(lambda),
+            SpectrumTexture::Scaled(t) => t.evaluate(ctx, eval),
+            SpectrumTexture::Mix(t) => t.evaluate(ctx, eval),
+            SpectrumTexture::DirectionMix(t) => t.evaluate(ctx, eval),
+            SpectrumTexture::Bilerp(t) => t.evaluate(ctx, |s| s.sample(lambda)),
+            SpectrumTexture::Checkerboard(t) => t.evaluate(ctx, eval),
+            SpectrumTexture::Dots(t) => t.evaluate(ctx, eval),
+            SpectrumTexture::Image(t) => t.evaluate(ctx, lambda),
+            SpectrumTexture::Marble(t) => t.evaluate(ctx, lambda),
         }
     }
 }

@@ -4,15 +4,14 @@
 //! * `--format`, `--toply`, `--upgrade`: parse with the
 //!   [`FormattingTarget`] and print the rewritten scene to stdout (no banner).
 //! * anything else: build the whole scene with [`BasicSceneBuilder`],
-//!   reporting every error a render would report while the scene is read,
-//!   print [`SceneDescription::summary`], and exit with status 2 and the
-//!   words "rendering is not available in this build yet" (the renderer
-//!   issue replaces this).
+//!   create the render objects (`render::create_scene`), render on
+//!   `--nthreads` threads (all cores by default) and write the image;
+//!   `--stats` prints the time of each phase and the ray counts; Ctrl-C
+//!   writes the image rendered so far and exits with status 130.
 //!
 //! Exit status: 0 for `--help` and a successful `--format`; 1 for a usage
 //! error or a fatal scene error (`Error: file:line:col: message` on stderr,
-//! as pbrt-v4's `ErrorExit`); 2 when the scene was read but could not be
-//! rendered. Nothing here calls `process::exit`: [`main`] returns the code.
+//! as pbrt-v4's `ErrorExit`). Nothing here calls `process::exit`: [`main`] returns the code.
 //!
 //! Choices where this build differs from pbrt-v4:
 //! * `--gpu` and `--gpu-device` exist only in pbrt-v4's CUDA builds (a CPU
@@ -24,6 +23,11 @@
 //!   on to its thread pool).
 
 use std::io::{self, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use crate::integrators::RenderStats;
+use crate::render::{create_scene, render, RenderOutcome};
 
 use crate::scene::builder::BasicSceneBuilder;
 use crate::scene::description::{AnimatedShapeSceneEntity, MaterialRef, SceneDescription, ShapeSceneEntity};
@@ -35,9 +39,6 @@ use crate::scene::writer::{FormatMode, FormattingTarget};
 use crate::scene::{FileLoc, SceneError};
 use crate::util::args::{split_list, Arg, ArgError, Args};
 use crate::util::error::{Diagnostic, Reporter, Severity};
-
-/// The one message a plain run ends with until the renderer exists.
-pub const RENDERING_NOT_AVAILABLE: &str = "rendering is not available in this build yet";
 
 /// pbrt-v4's `NSpectrumSamples`, quoted in the usage text.
 const N_SPECTRUM_SAMPLES: usize = 4;
@@ -400,9 +401,26 @@ fn run_formatting(cl: &CommandLine) -> i32 {
     }
 }
 
-/// A plain run: build the scene, make the checks pbrt-v4 makes before it
-/// renders, print the summary, and stop with status 2.
+/// Set by Ctrl-C: the render stops and writes what it has.
+static CANCEL: AtomicBool = AtomicBool::new(false);
+
+/// Installs the Ctrl-C handler once per process: the first press asks the
+/// render to stop and write the image so far, a second one exits at once.
+fn install_interrupt_handler() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = ctrlc::set_handler(|| {
+            if CANCEL.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+    });
+}
+
+/// A plain run: build the scene, create the render objects, render, write
+/// the image (pbrt-v4 `RenderCPU`).
 fn run_scene(cl: &CommandLine) -> i32 {
+    let t_start = Instant::now();
     let mut builder = BasicSceneBuilder::new(cl.options.clone(), Reporter::stderr(cl.options.quiet));
     if let Err(e) = parse_files(&mut builder, &cl.filenames) {
         return fatal_scene(&e);
@@ -414,11 +432,62 @@ fn run_scene(cl: &CommandLine) -> i32 {
     if let Err(e) = preflight(&description, &mut reporter) {
         return fatal_scene(&e);
     }
-    let mut out = io::stdout().lock();
-    let _ = out.write_all(description.summary().as_bytes());
-    let _ = out.flush();
-    eprintln!("pbrt: {}", RENDERING_NOT_AVAILABLE);
-    2
+    let t_parse = t_start.elapsed();
+    let threads = match description.options.n_threads {
+        0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        n => n,
+    };
+    let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(p) => p,
+        Err(e) => return fatal(None, &format!("unable to start {} threads: {}", threads, e)),
+    };
+    let t_create_start = Instant::now();
+    let created = match create_scene(&description, &mut reporter) {
+        Ok(c) => c,
+        Err(e) => return fatal_scene(&e),
+    };
+    let t_create = t_create_start.elapsed();
+    install_interrupt_handler();
+    CANCEL.store(false, Ordering::SeqCst);
+    let stats = RenderStats::default();
+    let outcome = match pool.install(|| render(&created, &CANCEL, &stats)) {
+        Ok(o) => o,
+        Err(m) => return fatal(None, &m),
+    };
+    if description.options.print_statistics {
+        let mut out = io::stdout().lock();
+        let _ = out.write_all(statistics_text(&outcome, t_parse.as_secs_f64(), t_create.as_secs_f64(), threads).as_bytes());
+    }
+    if outcome.interrupted {
+        eprintln!(
+            "pbrt: interrupted; wrote the image rendered so far ({} samples per pixel).",
+            outcome.spp
+        );
+        return 130;
+    }
+    0
+}
+
+/// What `--stats` prints: time per phase and the ray counts.
+pub fn statistics_text(o: &RenderOutcome, parse_s: f64, create_s: f64, threads: usize) -> String {
+    let c = &o.counters;
+    let rays = c.intersection_tests + c.shadow_tests;
+    let line = |name: &str, v: String| format!("    {:<42}{:>16}\n", name, v);
+    let mut s = String::from("Statistics:\n");
+    s += "  Time\n";
+    s += &line("Parsing and checks", format!("{:.3} s", parse_s));
+    s += &line("Scene creation (objects, accelerators)", format!("{:.3} s", create_s));
+    s += &line("Rendering", format!("{:.3} s", o.seconds));
+    s += "  Integrator\n";
+    s += &line("Threads", threads.to_string());
+    s += &line("Samples per pixel", o.spp.to_string());
+    s += &line("Camera rays traced", c.camera_rays.to_string());
+    s += &line("Path vertices", c.path_vertices.to_string());
+    s += "  Intersections\n";
+    s += &line("Regular ray intersection tests", c.intersection_tests.to_string());
+    s += &line("Shadow ray intersection tests", c.shadow_tests.to_string());
+    s += &line("Rays per second", format!("{:.0}", rays as f64 / o.seconds.max(1e-9)));
+    s
 }
 
 /// The checks pbrt-v4 makes when it turns the scene description into

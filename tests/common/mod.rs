@@ -38,3 +38,4 @@ pub fn temp_dir(tag: &str) -> PathBuf {
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
+pub mod render;
