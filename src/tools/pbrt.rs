@@ -447,6 +447,15 @@ fn run_scene(cl: &CommandLine) -> i32 {
         Err(e) => return fatal_scene(&e),
     };
     let t_create = t_create_start.elapsed();
+    if let Some(p) = description.options.pixel_material {
+        return match pixel_material_report(&created, p, &mut reporter) {
+            Ok(text) => {
+                let _ = io::stdout().lock().write_all(text.as_bytes());
+                0
+            }
+            Err(m) => fatal(None, &m),
+        };
+    }
     install_interrupt_handler();
     CANCEL.store(false, Ordering::SeqCst);
     let stats = RenderStats::default();
@@ -466,6 +475,64 @@ fn run_scene(cl: &CommandLine) -> i32 {
         return 130;
     }
     0
+}
+
+fn format_vec(v: glam::Vec3) -> String {
+    format!("[ {}, {}, {} ]", v.x, v.y, v.z)
+}
+
+/// `--pixelmaterial x,y` (pbrt-v4 `RenderCPU`): follows the ray through the
+/// centre of pixel (x, y) and prints, for each surface it meets, the
+/// world-space point and normals, the distance from the camera and the
+/// material (its name if it has one). Interface surfaces are passed with a
+/// warning (pbrt-v4 warns and then loops on the same hit forever).
+pub fn pixel_material_report(
+    created: &crate::render::CreatedScene,
+    p: [i32; 2],
+    reporter: &mut Reporter,
+) -> Result<String, String> {
+    use crate::cameras::CameraSample;
+    use crate::spectrum::SampledWavelengths;
+    let scene = &created.scene;
+    let lambda = SampledWavelengths::sample_uniform(0.5);
+    let cs = CameraSample {
+        p_film: glam::Vec2::new(p[0] as f32 + 0.5, p[1] as f32 + 0.5),
+        p_lens: glam::Vec2::splat(0.5),
+        time: 0.5,
+        filter_weight: 1.0,
+    };
+    let cr = scene.camera.generate_ray(cs, &lambda).ok_or("Unable to generate camera ray for specified pixel.")?;
+    let world = *scene.camera.camera_transform().world_from_render();
+    let mut out = String::new();
+    let mut ray = cr.ray;
+    let mut depth = 1;
+    // Each step passes one surface; the bound keeps a degenerate scene finite.
+    for _ in 0..1000 {
+        let Some(hit) = scene.aggregate.intersect(&ray, f32::INFINITY) else {
+            if depth == 1 {
+                return Err("No geometry visible at specified pixel.".into());
+            }
+            break;
+        };
+        let si = hit.si;
+        match si.material {
+            None => reporter.warning(None, "Ignoring \"interface\" material at intersection."),
+            Some(id) => {
+                out += &format!("Intersection depth {}\n", depth);
+                out += &format!("World-space p: {}\n", format_vec(world.apply_point(si.p())));
+                out += &format!("World-space n: {}\n", format_vec(world.apply_normal(si.n)));
+                out += &format!("World-space ns: {}\n", format_vec(world.apply_normal(si.shading.n)));
+                out += &format!("Distance from camera: {:.6}\n", si.p().distance(cr.ray.o));
+                match scene.materials.named.iter().find(|(_, &m)| m == id) {
+                    Some((name, _)) => out += &format!("Named material: {}\n\n", name),
+                    None => out += &format!("{:?}\n\n", scene.materials.all[id as usize]),
+                }
+                depth += 1;
+            }
+        }
+        ray = si.spawn_ray(ray.d);
+    }
+    Ok(out)
 }
 
 /// What `--stats` prints: time per phase and the ray counts.
