@@ -138,3 +138,26 @@ fn ctrl_c_writes_the_image_rendered_so_far() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--quick` (pbrt-v4): a quarter of the resolution and one sample per
+/// pixel (except for the independent sampler, which pbrt-v4 leaves alone);
+/// `--write-partial-images` writes the image after every wave, so
+/// it is there with the final samples per pixel at the end as well.
+#[test]
+fn quick_and_partial_images() {
+    let dir = temp_dir("quick");
+    std::fs::write(dir.join("box.pbrt"), BOX).unwrap();
+    std::fs::write(dir.join("zbox.pbrt"), BOX.replace("\"independent\"", "\"zsobol\"")).unwrap();
+    for (scene, spp) in [("zbox.pbrt", 1), ("box.pbrt", 8)] {
+        let o = pbrt(&dir, &["--quiet", "--quick", "--outfile", "q.exr", scene]);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        let q = pbrt::image::io::read(&dir.join("q.exr")).unwrap();
+        assert_eq!(q.image.resolution(), [8, 8]);
+        assert_eq!(q.metadata.samples_per_pixel, Some(spp), "{scene}");
+    }
+    let o = pbrt(&dir, &["--quiet", "--write-partial-images", "--outfile", "p.exr", "box.pbrt"]);
+    assert_eq!(o.status.code(), Some(0));
+    let p = pbrt::image::io::read(&dir.join("p.exr")).unwrap();
+    assert_eq!(p.metadata.samples_per_pixel, Some(8));
+    let _ = std::fs::remove_dir_all(&dir);
+}
