@@ -50,8 +50,17 @@ fn pbrt_v4_figures(scene: &str) -> ([f64; 3], f64) {
 }
 
 fn check_scene(scene: &str) {
+    check_scene_with(scene, "path", true);
+}
+
+/// Renders `scene` with its `Integrator "path"` replaced by `integrator`;
+/// `same_samples`: whether the render must also match pbrt-v4's 64 spp
+/// image sample for sample (only when the integrator draws the same
+/// dimensions as pbrt-v4's run did).
+fn check_scene_with(scene: &str, integrator: &str, same_samples: bool) {
     let dir = data().join("reference-scenes");
     let text = std::fs::read_to_string(dir.join(format!("{scene}.pbrt"))).unwrap();
+    let text = text.replace("Integrator \"path\"", &format!("Integrator \"{integrator}\""));
     let ours = render_text(&text, &Settings { spp: Some(64), search_dir: Some(dir), ..Default::default() });
     let reference = read_image(&data().join(format!("reference-renders/{scene}_1024.exr")));
     let (v4_means, v4_mse) = pbrt_v4_figures(scene);
@@ -62,6 +71,9 @@ fn check_scene(scene: &str) {
         assert!((m[c] - v4_means[c]).abs() <= 0.01 * v4_means[c], "{scene} channel {c}: {} vs pbrt-v4 {}", m[c], v4_means[c]);
     }
     assert!(e <= 1.2 * v4_mse, "{scene}: MSE {e} vs pbrt-v4's {v4_mse} at 64 spp");
+    if !same_samples {
+        return;
+    }
     let v4_64 = read_image(&data().join(format!("reference-renders/{scene}_64.exr")));
     let same = mse(&ours, &v4_64);
     eprintln!("{scene}: MSE against pbrt-v4's own 64 spp image {same:.3e}");
@@ -106,6 +118,16 @@ fn textures() {
 #[test]
 fn bump_alpha() {
     check_scene("10_bump_alpha");
+}
+
+/// pbrt-v4's default integrator, `volpath`, renders a scene without media
+/// as `path` does: the same yardsticks against pbrt-v4's `path` images
+/// (measured: MSE 1.02 and 1.05 times pbrt-v4's own 64 spp MSE). It draws
+/// one more sample per bounce, so it is not compared sample by sample.
+#[test]
+fn volpath_agrees_with_path() {
+    check_scene_with("01_cornell", "volpath", false);
+    check_scene_with("06_dielectric_conductor", "volpath", false);
 }
 
 #[test]

@@ -298,6 +298,29 @@ fn light_context(si: &SurfaceInteraction, bsdf: &BSDF) -> LightSampleContext {
     ctx
 }
 
+/// The light-sampling step of next-event estimation at a surface hit
+/// (pbrt-v4 `SampleLd`'s first half): a light chosen by `sampler` from the
+/// nudged context (one 1D sample), a point on it (one 2D sample, drawn
+/// even when no light is chosen, as pbrt-v4 does), and the probability of
+/// choosing that light. `None` when nothing useful was sampled.
+fn sample_light<'a>(
+    scene: &'a RenderScene,
+    sampler: &LightSampler,
+    si: &SurfaceInteraction,
+    bsdf: &BSDF,
+    lambda: &SampledWavelengths,
+    ctx: &mut ThreadCtx,
+) -> Option<(&'a Light, crate::lights::LightLiSample, f32)> {
+    let lctx = light_context(si, bsdf);
+    let u = ctx.sampler.get_1d();
+    let sampled = sampler.sample(&lctx, u);
+    let u_light = ctx.sampler.get_2d();
+    let sampled = sampled?;
+    let light = &scene.lights[sampled.light as usize];
+    let ls = light.sample_li(&lctx, u_light.into(), lambda, true)?;
+    (ls.l.is_nonzero() && ls.pdf > 0.0).then_some((light, ls, sampled.p))
+}
+
 /// The visible surface a gbuffer film records at the first hit.
 fn visible_surface(si: &SurfaceInteraction, bsdf: &BSDF) -> VisibleSurface {
     VisibleSurface::new(si, first_hit_albedo(bsdf, si.wo))

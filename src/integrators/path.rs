@@ -13,7 +13,7 @@ use crate::spectrum::{SampledSpectrum, SampledWavelengths};
 use crate::util::sampling::power_heuristic;
 
 use super::{
-    get_bsdf, intersect, light_context, spawn_after_scatter, surface_le, unoccluded, visible_surface, ThreadCtx,
+    get_bsdf, intersect, sample_light, spawn_after_scatter, surface_le, unoccluded, visible_surface, ThreadCtx,
 };
 
 /// `Integrator "path"`: `maxdepth` 5, `lightsampler` "bvh", `regularize` false.
@@ -129,22 +129,15 @@ impl PathIntegrator {
         ctx: &mut ThreadCtx,
     ) -> SampledSpectrum {
         let zero = SampledSpectrum::splat(0.0);
-        let lctx = light_context(si, bsdf);
-        let u = ctx.sampler.get_1d();
-        let sampled = self.light_sampler.sample(&lctx, u);
-        let u_light = ctx.sampler.get_2d();
-        let Some(sampled) = sampled else { return zero };
-        let light = &scene.lights[sampled.light as usize];
-        let Some(ls) = light.sample_li(&lctx, u_light.into(), lambda, true) else { return zero };
-        if !ls.l.is_nonzero() || ls.pdf == 0.0 {
+        let Some((light, ls, p_light)) = sample_light(scene, &self.light_sampler, si, bsdf, lambda, ctx) else {
             return zero;
-        }
+        };
         let (wo, wi) = (si.wo, ls.wi);
         let f = bsdf.f(wo, wi, TransportMode::Radiance) * wi.dot(si.shading.n).abs();
         if !f.is_nonzero() || !unoccluded(scene, si, &ls.p_light, &mut ctx.counters) {
             return zero;
         }
-        let p_l = sampled.p * ls.pdf;
+        let p_l = p_light * ls.pdf;
         if is_delta_light(light.light_type()) {
             ls.l * f / p_l
         } else {

@@ -19,7 +19,7 @@ use crate::render::scene::RenderScene;
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
 
 use super::{
-    get_bsdf, intersect, light_context, spawn_after_scatter, surface_le, visible_surface, Counters, ThreadCtx,
+    get_bsdf, intersect, sample_light, spawn_after_scatter, surface_le, visible_surface, Counters, ThreadCtx,
     SHADOW_EPSILON,
 };
 use crate::geometry::interaction::Interaction;
@@ -170,17 +170,10 @@ impl VolPathIntegrator {
         r_p: SampledSpectrum,
     ) -> SampledSpectrum {
         let zero = SampledSpectrum::splat(0.0);
-        let lctx = light_context(si, bsdf);
-        let u = ctx.sampler.get_1d();
-        let sampled = self.light_sampler.sample(&lctx, u);
-        let u_light = ctx.sampler.get_2d();
-        let Some(sampled) = sampled else { return zero };
-        let light = &scene.lights[sampled.light as usize];
-        let Some(ls) = light.sample_li(&lctx, u_light.into(), lambda, true) else { return zero };
-        if !ls.l.is_nonzero() || ls.pdf == 0.0 {
+        let Some((light, ls, p_light)) = sample_light(scene, &self.light_sampler, si, bsdf, lambda, ctx) else {
             return zero;
-        }
-        let p_l = sampled.p * ls.pdf;
+        };
+        let p_l = p_light * ls.pdf;
         let (wo, wi) = (si.wo, ls.wi);
         let f_hat = bsdf.f(wo, wi, TransportMode::Radiance) * wi.dot(si.shading.n).abs();
         if !f_hat.is_nonzero() {
