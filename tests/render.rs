@@ -300,3 +300,30 @@ fn media_and_later_integrators_are_refused_at_their_location() {
     let e = try_render_text(&base.replace("Integrator \"path\"", "Integrator \"pathh\""), &Settings::default()).unwrap_err();
     assert!(e.contains("integrator type unknown"), "{e}");
 }
+
+/// `plymesh` displacement reads the scene's float textures now: a flat
+/// quad at z = 0 with normals +z, displaced by a constant 0.25 texture
+/// after edge splitting, lies at z = 0.25 (issue 6 left this to the
+/// renderer's textures).
+#[test]
+fn plymesh_displacement_uses_the_scene_texture() {
+    let dir = common::temp_dir("displace");
+    std::fs::write(
+        dir.join("quad.ply"),
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n\
+         property float nx\nproperty float ny\nproperty float nz\nproperty float u\nproperty float v\n\
+         element face 2\nproperty list uchar int vertex_indices\nend_header\n\
+         0 0 0 0 0 1 0 0\n1 0 0 0 0 1 1 0\n1 1 0 0 0 1 1 1\n0 1 0 0 0 1 0 1\n3 0 1 2\n3 0 2 3\n",
+    )
+    .unwrap();
+    let text = "WorldBegin\nTexture \"d\" \"float\" \"constant\" \"float value\" [ 0.25 ]\n\
+        Shape \"plymesh\" \"string filename\" \"quad.ply\" \"texture displacement\" \"d\" \"float edgelength\" [ 0.3 ]\n";
+    let (desc, mut reporter) =
+        pbrt::render::describe_string(text, Default::default(), Some(&dir)).expect("scene builds");
+    let created = pbrt::render::create_scene(&desc, &mut reporter).expect("scene is created");
+    let b = created.scene.aggregate.bounds();
+    assert!((b.min.z - 0.25).abs() < 1e-5 && (b.max.z - 0.25).abs() < 1e-5, "{b:?}");
+    // Edge splitting to 0.3 turned 2 triangles into many.
+    assert!(created.scene.aggregate.prims.prims.len() > 8, "{}", created.scene.aggregate.prims.prims.len());
+    let _ = std::fs::remove_dir_all(&dir);
+}

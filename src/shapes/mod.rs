@@ -268,8 +268,8 @@ pub(crate) fn solid_angle_pdf_by_intersection(
 // Alpha
 
 /// A shape's `alpha` cut-out, as pbrt-v4 keeps it with the primitive: none
-/// (opaque), a constant below 1, or a float texture by name (textures come
-/// with a later issue; the name is recorded for them).
+/// (opaque), a constant below 1, or a float texture by name (resolved to
+/// the scene's texture when its primitives are made, `render::scene`).
 #[derive(Clone, Debug, PartialEq)]
 pub enum ShapeAlpha {
     Opaque,
