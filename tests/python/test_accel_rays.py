@@ -11,7 +11,8 @@ legitimately go either way; such rays are counted, must stay rare, and
 every other difference fails the test. Any-hit answers are checked with
 per-ray t_max limits against trimesh's distances.
 
-Needs `cargo build --release --example ray_query` (the fixture runs it).
+Needs the `ray_query` example: the fixture builds it with `cargo build --release` unless
+`PBRT_RS_PROFILE` names another profile (`scripts/test` uses `test`, whose build it already has).
 """
 
 import os
@@ -29,8 +30,9 @@ N_RAYS = 100_000
 
 @pytest.fixture(scope="module")
 def ray_query():
+    profile = os.environ.get("PBRT_RS_PROFILE", "release")
     r = subprocess.run(
-        ["cargo", "build", "--release", "--quiet", "--example", "ray_query"],
+        ["cargo", "build", "--profile", profile, "--quiet", "--example", "ray_query"],
         cwd=ROOT,
         capture_output=True,
         text=True,

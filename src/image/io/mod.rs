@@ -10,6 +10,7 @@
 //! | `.hdr` | Radiance RGBE as float RGB | RGBE (beyond pbrt-v4, which only reads it) | `hdr.rs` |
 //! | `.qoi` | U256 RGB/RGBA, sRGB or linear | 3 or 4 channels | `qoi.rs` |
 //! | others | JPEG, TGA, BMP, GIF, PNM by content, 8-bit sRGB | — | `other.rs` |
+//! | others | PSD composite by content (`8BPS`), 8-bit sRGB | — | `psd.rs` |
 //!
 //! # Warnings
 //! pbrt-v4 prints warnings (and some non-fatal errors) while it reads and
@@ -46,6 +47,7 @@ mod hdr;
 mod other;
 mod pfm;
 mod png;
+mod psd;
 mod qoi;
 
 /// An image with the metadata read from its file.

@@ -1,8 +1,8 @@
 //! Every other extension (pbrt-v4 hands these to `stbi_load`, spec §4):
 //! the format is recognised from the file's content, as stb_image does
 //! (TGA, which has no signature, by its extension), and
-//! decoded by the `image` crate (JPEG, TGA, BMP, GIF, PNM; PSD, which
-//! stb_image also reads, is not available). The result is 8-bit sRGB with
+//! decoded by the `image` crate (JPEG, TGA, BMP, GIF, PNM) or, for PSD
+//! (the `8BPS` signature), by `psd.rs`. The result is 8-bit sRGB with
 //! no metadata: 1 channel → `Y`; grey+alpha → `Y` (alpha dropped); 3 →
 //! `R,G,B`; 4 → `R,G,B` (alpha dropped). Deeper files are reduced to 8
 //! bits, as `stbi_load` does. Read-only: writing these formats is an error
@@ -20,6 +20,9 @@ const MAX_RATIO: u64 = 16384;
 const SLACK: u64 = 1 << 26;
 
 pub(super) fn read(bytes: &[u8], name: &str) -> Result<ImageAndMetadata, ImageError> {
+    if bytes.starts_with(super::psd::SIGNATURE) {
+        return super::psd::read(bytes, name);
+    }
     let unsupported = || ImageError::format(name, "no support for reading images with this extension");
     let mut reader = ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
