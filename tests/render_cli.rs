@@ -112,7 +112,7 @@ fn ctrl_c_writes_the_image_rendered_so_far() {
     let dir = temp_dir("sigint");
     let slow = BOX.replace("\"integer pixelsamples\" [ 8 ]", "\"integer pixelsamples\" [ 65536 ]");
     std::fs::write(dir.join("slow.pbrt"), slow).unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pbrt"))
+    let child = Command::new(env!("CARGO_BIN_EXE_pbrt"))
         .args(["--quiet", "--outfile", "out.exr", "slow.pbrt"])
         .current_dir(&dir)
         .stdout(Stdio::null())

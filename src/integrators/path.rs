@@ -112,7 +112,7 @@ impl PathIntegrator {
                 if ctx.sampler.get_1d() < q {
                     break;
                 }
-                beta = beta / (1.0 - q);
+                beta /= 1.0 - q;
             }
         }
         l

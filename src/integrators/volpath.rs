@@ -150,7 +150,7 @@ impl VolPathIntegrator {
                 if u_rr < q {
                     break;
                 }
-                beta = beta / (1.0 - q);
+                beta /= 1.0 - q;
             }
         }
         l

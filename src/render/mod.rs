@@ -3,7 +3,7 @@
 
 pub mod spectra;
 pub mod primitives;
-pub mod render;
+pub mod waves;
 pub mod scene;
 
 use std::sync::atomic::AtomicBool;
@@ -15,7 +15,7 @@ use crate::scene::options::PbrtOptions;
 use crate::scene::parser::parse_string;
 use crate::util::error::Reporter;
 
-pub use render::{render, RenderOutcome};
+pub use waves::{render, RenderOutcome};
 pub use scene::{create_scene, CreatedScene, RenderScene};
 
 /// The scene description of a scene text (as `pbrt` would build it from a

@@ -95,9 +95,7 @@ fn exposure_time(desc: &SceneDescription) -> Result<f32> {
     if t <= 0.0 {
         return Err(SceneError::new(
             desc.camera.loc.as_ref(),
-            format!(
-                "The specified camera shutter times imply that the shutter does not open.  A black image will result."
-            ),
+            "The specified camera shutter times imply that the shutter does not open.  A black image will result.",
         ));
     }
     Ok(t)
@@ -274,7 +272,7 @@ impl PrimitiveBuilder<'_> {
             None,
             r,
         )?;
-        Ok((prims, InstancePlacement::Animated(Box::new((*sh.render_from_object).clone()))))
+        Ok((prims, InstancePlacement::Animated(Box::new(*sh.render_from_object))))
     }
 
     fn accelerator(&self, prims: &mut Primitives, reporter: &mut Reporter) -> Result<Option<Accelerator>> {
@@ -340,7 +338,7 @@ impl PrimitiveBuilder<'_> {
             let Some(prototype) = proto else { continue };
             let render_from_instance = match &inst.render_from_instance {
                 InstanceTransform::Static(t) => InstancePlacement::Static(**t),
-                InstanceTransform::Animated(a) => InstancePlacement::Animated(Box::new((**a).clone())),
+                InstanceTransform::Animated(a) => InstancePlacement::Animated(Box::new(**a)),
             };
             instances.instances.push(Instance { prototype, render_from_instance });
         }
