@@ -16,7 +16,7 @@ use super::projective::read_projective_params;
 use super::{base_from_params, CameraFilm, CameraRay, CameraRayDifferential, CameraSample};
 use crate::geometry::vecmath::spherical_direction;
 use crate::geometry::{MediumRef, Ray};
-use crate::image::sky::equal_area_square_to_sphere;
+use crate::image::sky::{equal_area_square_to_sphere, wrap_equal_area_square};
 use crate::scene::paramdict::ParameterDictionary;
 use crate::scene::{FileLoc, Result, SceneError};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
@@ -28,23 +28,6 @@ use crate::util::transform::CameraTransform;
 pub enum SphericalMapping {
     EquiRectangular,
     EqualArea,
-}
-
-/// Folds a point just outside the unit square back in, where the
-/// octahedral map continues across that edge (pbrt-v4 `WrapEqualAreaSquare`:
-/// mirror across the crossed edge and flip the other coordinate about ½).
-pub fn wrap_equal_area_square(mut p: Vec2) -> Vec2 {
-    if p.x < 0.0 {
-        p = Vec2::new(-p.x, 1.0 - p.y);
-    } else if p.x > 1.0 {
-        p = Vec2::new(2.0 - p.x, 1.0 - p.y);
-    }
-    if p.y < 0.0 {
-        p = Vec2::new(1.0 - p.x, -p.y);
-    } else if p.y > 1.0 {
-        p = Vec2::new(1.0 - p.x, 2.0 - p.y);
-    }
-    p
 }
 
 /// A camera seeing the whole sphere.
@@ -102,7 +85,7 @@ impl SphericalCamera {
                 spherical_direction(theta.sin(), theta.cos(), phi)
             }
             SphericalMapping::EqualArea => {
-                let w = wrap_equal_area_square(uv);
+                let w = Vec2::from(wrap_equal_area_square(uv.to_array()));
                 Vec3::from(equal_area_square_to_sphere([w.x, w.y]))
             }
         };

@@ -89,6 +89,23 @@ pub fn equal_area_sphere_to_square(d: [f32; 3]) -> [f32; 2] {
     [0.5 * (u + 1.0), 0.5 * (v + 1.0)]
 }
 
+/// Folds a point just outside the unit square back in, where the
+/// octahedral map continues across that edge (pbrt-v4
+/// `WrapEqualAreaSquare`).
+pub fn wrap_equal_area_square(mut p: [f32; 2]) -> [f32; 2] {
+    if p[0] < 0.0 {
+        p = [-p[0], 1.0 - p[1]];
+    } else if p[0] > 1.0 {
+        p = [2.0 - p[0], 1.0 - p[1]];
+    }
+    if p[1] < 0.0 {
+        p = [1.0 - p[0], -p[1]];
+    } else if p[1] > 1.0 {
+        p = [1.0 - p[0], 2.0 - p[1]];
+    }
+    p
+}
+
 // ---------------------------------------------------------------------------
 // Coefficient data
 

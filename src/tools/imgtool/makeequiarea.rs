@@ -34,6 +34,7 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use super::{Ctx, Failure, Usage};
+use crate::image::sky::wrap_equal_area_square;
 use crate::image::{Image, ImageMetadata, WrapMode};
 use crate::util::args::{Arg, Args};
 use crate::util::error::print_warning;
@@ -57,23 +58,6 @@ const MAX_VALUES: u64 = 1 << 30;
 /// The Gaussian filter's radius and standard deviation.
 const FILTER_RADIUS: f32 = 1.5;
 const FILTER_SIGMA: f32 = 2.0;
-
-/// Folds a point just outside the unit square back in, where the
-/// octahedral map continues across that edge (pbrt-v4
-/// `WrapEqualAreaSquare`).
-pub(super) fn wrap_equal_area_square(mut p: [f32; 2]) -> [f32; 2] {
-    if p[0] < 0.0 {
-        p = [-p[0], 1.0 - p[1]];
-    } else if p[0] > 1.0 {
-        p = [2.0 - p[0], 1.0 - p[1]];
-    }
-    if p[1] < 0.0 {
-        p = [1.0 - p[0], -p[1]];
-    } else if p[1] > 1.0 {
-        p = [1.0 - p[0], 2.0 - p[1]];
-    }
-    p
-}
 
 /// A 1D piecewise-constant distribution over `[-radius, radius]` (pbrt-v4
 /// `PiecewiseConstant1D`, as its `FilterSampler` builds one per axis for a
