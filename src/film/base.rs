@@ -377,6 +377,14 @@ impl SplatGrid {
         }
     }
 
+    /// Adds `wt · rgb` to channels 0..3 of pixel `p` (every film keeps its
+    /// splatted RGB there).
+    pub fn add_rgb(&self, p: [i32; 2], wt: f32, rgb: [f32; 3]) {
+        for (c, v) in rgb.iter().enumerate() {
+            self.add(p, c, (wt * v) as f64);
+        }
+    }
+
     /// Accumulator `c` of the pixel at row-major index `i` (0 before any
     /// splat).
     #[inline]

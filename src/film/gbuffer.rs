@@ -284,11 +284,7 @@ impl GBufferFilm {
 
     pub fn add_splat(&self, p: Vec2, l: SampledSpectrum, lambda: &SampledWavelengths) {
         let rgb = clamp_max_component(self.base.sensor.to_sensor_rgb(l, lambda), self.max_component_value);
-        self.base.splat_footprint(p, |pi, wt| {
-            for (c, v) in rgb.iter().enumerate() {
-                self.splats.add(pi, c, (wt * v) as f64);
-            }
-        });
+        self.base.splat_footprint(p, |pi, wt| self.splats.add_rgb(pi, wt, rgb));
     }
 
     fn splat_at(&self, i: usize) -> [f64; 3] {

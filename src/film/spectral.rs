@@ -240,9 +240,7 @@ impl SpectralFilm {
         let rgb = clamp_max_component(self.base.sensor.to_sensor_rgb(l, lambda), self.max_component_value);
         let l = self.clamp_spectrum(l).safe_div(lambda.pdf()) / N_SPECTRUM_SAMPLES as f32;
         self.base.splat_footprint(p, |pi, wt| {
-            for (c, v) in rgb.iter().enumerate() {
-                self.splats.add(pi, c, (wt * v) as f64);
-            }
+            self.splats.add_rgb(pi, wt, rgb);
             for k in 0..N_SPECTRUM_SAMPLES {
                 let b = self.lambda_to_bucket(lambda[k]);
                 self.splats.add(pi, 3 + b, (wt * l[k]) as f64);

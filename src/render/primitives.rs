@@ -223,9 +223,9 @@ impl Aggregate {
                     InstancePlacement::Static(x) => *x,
                     InstancePlacement::Animated(a) => a.interpolate(ray.time),
                 };
-                let mut si = si.transformed(&xf);
-                si.material = proto.source.attributes[proto.source.prims[ih.prim as usize].attr as usize].material;
-                si
+                // The prototype's primitive set material, light and media;
+                // `transformed` keeps them.
+                si.transformed(&xf)
             }
         };
         Some(SceneIntersection { si, t_hit: t })
