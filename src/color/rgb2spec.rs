@@ -62,28 +62,31 @@ impl RgbSigmoidPolynomial {
         RgbSigmoidPolynomial { c0, c1, c2 }
     }
 
-    /// The value at wavelength `lambda` (nm).
+    /// The value at wavelength `lambda` (nm). The polynomial is evaluated
+    /// with fused multiply-adds, as pbrt-v4's `EvaluatePolynomial` does.
     #[inline]
     pub fn evaluate(&self, lambda: f32) -> f32 {
-        sigmoid(self.c2 + lambda * (self.c1 + lambda * self.c0))
+        sigmoid(self.c0.mul_add(lambda, self.c1).mul_add(lambda, self.c2))
     }
 
     /// The values at four wavelengths at once (the renderer's
     /// `SampledWavelengths`), as 4-lane vectors: one square root and one
     /// division for all four. Agrees with [`evaluate`](Self::evaluate) to
-    /// within an ulp or two (the polynomial is evaluated in the same order;
-    /// `x / (2·sqrt(1 + x²))` as `0.5·x·(1/sqrt(1 + x²))`).
+    /// within an ulp or two (the polynomial is the same fused multiply-adds;
+    /// `1 + x²` is fused too, and `x / (2·sqrt(1 + x²))` is `0.5·(x / sqrt)`).
     #[inline]
     pub fn evaluate4(&self, lambda: [f32; 4]) -> [f32; 4] {
         let l = Vec4::from_array(lambda);
-        let x = Vec4::splat(self.c2) + l * (Vec4::splat(self.c1) + l * Vec4::splat(self.c0));
-        // Beyond |x| = 1e9 the sigmoid is 0 or 1 in f32; clamping there also
-        // keeps x² finite, where pbrt-v4's formula gives 1/2 once x²
-        // overflows (|x| > 1.8e19) and NaN at ±∞.
-        let x = x.clamp(Vec4::splat(-1e9), Vec4::splat(1e9));
-        let root = Vec4::from_array((Vec4::ONE + x * x).to_array().map(f32::sqrt));
-        let s = Vec4::splat(0.5) + Vec4::splat(0.5) * x / root;
-        s.to_array()
+        let x = Vec4::splat(self.c0).mul_add(l, Vec4::splat(self.c1)).mul_add(l, Vec4::splat(self.c2));
+        let root = Vec4::from_array(x.mul_add(x, Vec4::ONE).to_array().map(f32::sqrt));
+        let s = (x / root).mul_add(Vec4::splat(0.5), Vec4::splat(0.5));
+        // Beyond |x| = 1e9 the sigmoid is 0 or 1 in f32, which is also
+        // what `sigmoid` gives there; the selection is off the critical
+        // path, where clamping x before squaring it would lengthen it. (x²
+        // overflows past 1.8e19, where pbrt-v4's formula gives 1/2, and NaN
+        // at ±∞.)
+        let limit = Vec4::select(x.cmpgt(Vec4::ZERO), Vec4::ONE, Vec4::ZERO);
+        Vec4::select(x.abs().cmpgt(Vec4::splat(1e9)), limit, s).to_array()
     }
 
     /// The maximum over 360..=830 nm: the larger end point, or the vertex of
@@ -264,6 +267,13 @@ pub struct RgbToSpectrumTable {
     scale: f32,
     /// `res³`, the size of one slice.
     stride_c: usize,
+    /// `res - 2` as a float: the largest cell index along x and y.
+    last_cell: f32,
+    /// The byte distances between the corners of a cell along y, z and
+    /// both (`res`, `res²` and `res² + res` entries).
+    step_y: usize,
+    step_z: usize,
+    step_yz: usize,
     /// For each of [`Z_BINS`] equal bins of z, where the z-node search
     /// starts (derived from `z_nodes`; see [`build_z_index`]).
     z_index: Vec<u16>,
@@ -355,7 +365,23 @@ impl RgbToSpectrumTable {
             .collect();
         let scale = (res - 1) as f32;
         let stride_c = res * res * res;
-        RgbToSpectrumTable { gamut, res, z_nodes, coeffs, inv_dz, scale, stride_c, z_index, z_next, z_stepped }
+        let entry = std::mem::size_of::<Vec4>();
+        RgbToSpectrumTable {
+            gamut,
+            res,
+            z_nodes,
+            coeffs,
+            inv_dz,
+            scale,
+            stride_c,
+            last_cell: (res - 2) as f32,
+            step_y: res * entry,
+            step_z: res * res * entry,
+            step_yz: (res * res + res) * entry,
+            z_index,
+            z_next,
+            z_stepped,
+        }
     }
 
     pub fn gamut(&self) -> Rgb2SpecGamut {
@@ -484,15 +510,20 @@ impl RgbToSpectrumTable {
             // z in [0, 1], so the product is in [0, Z_BINS] (NaN converts
             // to 0). The Z_STEPS comparisons are independent loads, not a
             // chain of dependent ones as in a binary search.
-            let bin = ((z * Z_BINS as f32) as i32).clamp(0, Z_BINS as i32 - 1) as usize;
+            // The float clamp (NaN to 0) makes the conversion exact.
+            let zb = z * Z_BINS as f32;
+            let zb = if zb > 0.0 { zb } else { 0.0 };
+            let zb = if zb < (Z_BINS - 1) as f32 { zb } else { (Z_BINS - 1) as f32 };
+            // SAFETY: zb is finite and in [0, Z_BINS - 1].
+            let bin = unsafe { zb.to_int_unchecked::<u32>() } as usize;
             debug_assert!(self.z_index.len() == Z_BINS && self.z_next.len() == Z_BINS);
             // SAFETY: `z_index` and `z_next` have Z_BINS entries (built in
             // `assemble`); each start is at most res - 2 (a count of the
             // res - 2 interior nodes).
             let steps: usize = unsafe {
                 let start = *self.z_index.get_unchecked(bin) as usize;
-                let n = &self.z_next.get_unchecked(bin).next;
-                start + n.iter().map(|&n| (n < z) as usize).sum::<usize>()
+                let n = Vec4::from_array(self.z_next.get_unchecked(bin).next);
+                start + n.cmplt(Vec4::splat(z)).bitmask().count_ones() as usize
             };
             return steps.min(last);
         }
@@ -521,65 +552,78 @@ impl RgbToSpectrumTable {
     /// four (`x` and `y` use `(res-1)/z`, which differs from pbrt-v4's
     /// `x·(res-1)/z` by at most an ulp; `dz` uses the stored reciprocal
     /// interval widths), the z interval from a bin index instead of a binary
-    /// search, the largest component without branches, and the eight corners
+    /// search, clamps that are one `max` and one `min` instruction, the
+    /// corners addressed by precomputed byte offsets, and the eight corners
     /// interpolated as 4-lane vectors.
     #[inline]
     pub fn eval(&self, rgb: [f32; 3]) -> RgbSigmoidPolynomial {
-        let c = |v: f32| if v >= 0.0 { v.min(1.0) } else { 0.0 };
+        // As written, a max and a min instruction (NaN to 0).
+        let c = |v: f32| {
+            let v = if v > 0.0 { v } else { 0.0 };
+            if v < 1.0 { v } else { 1.0 }
+        };
         let (r, g, b) = (c(rgb[0]), c(rgb[1]), c(rgb[2]));
         if r == g && g == b {
             return RgbSigmoidPolynomial::new(0.0, 0.0, (r - 0.5) / (r * (1.0 - r)).sqrt());
         }
         // pbrt-v4's choice, ties included: r if r > g and r > b; else g if
         // g > b (and not r > g); else b. Then the other two in cyclic order,
-        // selected by index rather than by branches: which component is
-        // largest is unpredictable for a scene's colours.
+        // selected by bit masks. `maxc` itself is left to a branch: with it
+        // predicted, the corner loads start before the comparisons finish,
+        // and measured (`scripts/bench`), two branch-free formulations were
+        // twice as slow even on random colours, where it often mispredicts.
         let maxc: usize = if r > g { if r > b { 0 } else { 2 } } else if g > b { 1 } else { 2 };
-        // Bit masks, not a small array in memory: loading two components
-        // at once from one stored there stalls store-to-load forwarding.
         let m = |c: usize| ((maxc == c) as u32).wrapping_neg();
         let (m0, m1, m2) = (m(0), m(1), m(2));
         let pick = |a: f32, b: f32, c: f32| {
             f32::from_bits((a.to_bits() & m0) | (b.to_bits() & m1) | (c.to_bits() & m2))
         };
-        let (z, u, v) = (pick(r, g, b), pick(g, b, r), pick(b, r, g));
-        let res = self.res;
+        // The largest component is the maximum whichever index the ties
+        // pick; only the order of the other two depends on `maxc`. (The
+        // components are not NaN here, so these are plain `max` operations.)
+        let z = if r > g { r } else { g };
+        let z = if z > b { z } else { b };
+        let (u, v) = (pick(g, b, r), pick(b, r, g));
         let k = self.scale / z;
+        // x, y are in [0, res - 1] (z > 0 is the largest component); the
+        // float clamp (NaN to 0) keeps the cells in [0, res - 2] whatever
+        // happens to x and y, so the conversions need no saturation.
         let x = u * k;
         let y = v * k;
-        // x, y are in [0, res - 1] (z > 0 is the largest component); the
-        // saturating i32 conversion (NaN to 0) and the clamp keep the
-        // indices in [0, res - 2] whatever happens to x and y.
-        let last = res as i32 - 2;
-        let xi = (x as i32).clamp(0, last);
-        let yi = (y as i32).clamp(0, last);
+        let cell = |t: f32| {
+            let t = if t > 0.0 { t } else { 0.0 };
+            let t = if t < self.last_cell { t } else { self.last_cell };
+            // SAFETY: t is finite and in [0, res - 2].
+            unsafe { t.to_int_unchecked::<u32>() }
+        };
+        let (xi, yi) = (cell(x), cell(y));
         let zi = self.z_interval(z);
         let dx = x - xi as f32;
         let dy = y - yi as f32;
-        let (xi, yi) = (xi as usize, yi as usize);
-        let stride_y = res;
-        let stride_z = res * res;
         // Independent products, not a Horner chain that waits on zi.
-        let base = maxc * self.stride_c + zi * stride_z + yi * stride_y + xi;
-        debug_assert!(zi <= res - 2 && base + stride_z + stride_y + 1 < self.coeffs.len());
-        // SAFETY: maxc <= 2 and xi, yi, zi <= res - 2, so the largest index
-        // read, base + stride_z + stride_y + 1, is at most 3·res³ - 1, and
-        // `coeffs` has 3·res³ entries, `z_nodes` res and `inv_dz` res - 1
-        // (checked when the table was built: `from_parts`, `from_bytes`).
+        let base = maxc * self.stride_c + zi * (self.res * self.res) + yi as usize * self.res + xi as usize;
+        debug_assert!(zi <= self.res - 2 && base + self.step_yz / 16 + 1 < self.coeffs.len());
+        // SAFETY: maxc <= 2 and xi, yi, zi <= res - 2, so the farthest corner,
+        // base + res² + res + 1, is at most 3·res³ - 1, and `coeffs` has
+        // 3·res³ entries, `z_nodes` res and `inv_dz` res - 1 (checked when
+        // the table was built: `from_parts`, `from_bytes`). The corners are
+        // addressed in bytes from the first, so each load is one instruction.
         let (z0, idz, corner) = unsafe {
-            let co = |o: usize| *self.coeffs.get_unchecked(base + o);
+            let p = self.coeffs.as_ptr().add(base) as *const u8;
+            let e = std::mem::size_of::<Vec4>();
+            let co = |o: usize| *(p.add(o) as *const Vec4);
             (
                 *self.z_nodes.get_unchecked(zi),
                 *self.inv_dz.get_unchecked(zi),
                 [
                     co(0),
-                    co(1),
-                    co(stride_y),
-                    co(stride_y + 1),
-                    co(stride_z),
-                    co(stride_z + 1),
-                    co(stride_z + stride_y),
-                    co(stride_z + stride_y + 1),
+                    co(e),
+                    co(self.step_y),
+                    co(self.step_y + e),
+                    co(self.step_z),
+                    co(self.step_z + e),
+                    co(self.step_yz),
+                    co(self.step_yz + e),
                 ],
             )
         };
