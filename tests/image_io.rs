@@ -892,3 +892,48 @@ fn exr_scanline_reader_matches_an_independent_writer() {
         }
     }
 }
+
+/// `read_bytes` gives what `std::fs::read` gives: mapped for a file of 1 MiB or more,
+/// read for a smaller one, and read for something that is not a regular file (a pipe
+/// cannot be mapped). A large EXR decodes the same either way.
+#[test]
+fn read_bytes_maps_large_files_and_reads_the_rest() {
+    use pbrt::util::file::{read_bytes, FileBytes};
+    let d = tmpdir("read-bytes");
+    std::fs::create_dir_all(&d).unwrap();
+    let big: Vec<u8> = (0..(3u32 << 19)).map(|i| (i.wrapping_mul(2_654_435_761) >> 24) as u8).collect();
+    let (fb, fs) = (d.join("big.bin"), d.join("small.bin"));
+    std::fs::write(&fb, &big).unwrap();
+    std::fs::write(&fs, &big[..1000]).unwrap();
+    let b = read_bytes(&fb).unwrap();
+    assert!(matches!(b, FileBytes::Mapped(_)));
+    assert_eq!(&b[..], &big[..]);
+    let s = read_bytes(&fs).unwrap();
+    assert!(matches!(s, FileBytes::Read(_)));
+    assert_eq!(&s[..], &big[..1000]);
+    assert!(read_bytes(&d.join("missing.bin")).is_err());
+    #[cfg(unix)]
+    {
+        let mut child = std::process::Command::new("sh")
+            .arg("-c")
+            .arg(format!("head -c 1500000 {}", fb.display()))
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let fd = child.stdout.take().unwrap();
+        use std::os::fd::AsRawFd;
+        let p = PathBuf::from(format!("/dev/fd/{}", fd.as_raw_fd()));
+        let piped = read_bytes(&p).unwrap();
+        assert!(matches!(piped, FileBytes::Read(_)));
+        assert_eq!(&piped[..], &big[..1_500_000]);
+        child.wait().unwrap();
+    }
+    // A 512² float EXR (3 MB) through the mapped path decodes to the image written.
+    let im = float_image(512, 512, &["B", "G", "R"], 7);
+    let fe = d.join("big.exr");
+    pbrt::image::io::write(&im, &ImageMetadata::default(), &fe).unwrap();
+    assert!(std::fs::metadata(&fe).unwrap().len() >= 1 << 20);
+    let back = pbrt::image::io::read(&fe).unwrap();
+    assert_eq!(back.image, im);
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -252,6 +252,50 @@ fn infinities_are_replaced_by_zero_with_a_warning() {
     assert!(close(report(&o.out).4, want, 1e-6));
 }
 
+/// The same in a wider image, in both files, for every metric: infinities inside the
+/// four-value runs the streamed comparison vectorises, at a line's end (41 is not a
+/// multiple of 4) and in the partial last band (20 lines are a band of 16 and one of 4).
+#[test]
+fn infinities_anywhere_in_a_line_are_replaced_by_zero() {
+    let dir = temp_dir();
+    let (mut a, mut r) = pair(41, 20);
+    let spots_a = [(0, 0, "R"), (5, 3, "G"), (6, 3, "B"), (40, 7, "G"), (17, 18, "R"), (39, 19, "B")];
+    let spots_r = [(2, 1, "B"), (33, 16, "R"), (40, 19, "G")];
+    let put = |im: &mut Image, spots: &[(i32, i32, &str)], v: f32| {
+        for &(x, y, name) in spots {
+            let c = im.get_channel_desc(&[name]).unwrap().offset[0];
+            im.set_channel([x, y], c, v);
+        }
+    };
+    let (mut za, mut zr) = (a.clone(), r.clone());
+    put(&mut a, &spots_a, f32::INFINITY);
+    put(&mut r, &spots_r[..2], f32::NEG_INFINITY);
+    put(&mut r, &spots_r[2..], f32::INFINITY);
+    put(&mut za, &spots_a, 0.0);
+    put(&mut zr, &spots_r, 0.0);
+    let (fa, fr) = (dir.join("a.exr"), dir.join("r.exr"));
+    write_plain(&fa, &a);
+    write_plain(&fr, &r);
+    for (metric, term) in [("MAE", mae as fn(f64, f64) -> f64), ("MSE", mse), ("MRSE", mrse)] {
+        let o = run(&["diff", "--metric", metric, "--reference", s(&fr), s(&fa)]);
+        assert_eq!(o.code, 1, "{metric}: {}", o.err);
+        assert_eq!(
+            o.err,
+            format!(
+                "Warning: {}: clamped 6 infinite pixel values.\nWarning: {}: clamped 3 infinite pixel values.\n",
+                s(&fa),
+                s(&fr)
+            ),
+            "{metric}"
+        );
+        let (ia, ra, _, _, err) = report(&o.out);
+        let want = expected(&za, &zr, RGB, [0, 41, 0, 20], term);
+        assert!(close(err, want, 1e-6), "{metric}: {err} vs {want}");
+        assert!(close(ia, expected(&za, &zr, RGB, [0, 41, 0, 20], |a, _| a), 1e-6), "{metric}: {ia}");
+        assert!(close(ra, expected(&za, &zr, RGB, [0, 41, 0, 20], |_, r| r), 1e-6), "{metric}: {ra}");
+    }
+}
+
 #[test]
 fn crop_and_channel_selection() {
     let dir = temp_dir();

@@ -55,6 +55,53 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> io::R
     result
 }
 
+/// A file's bytes: mapped into memory for a large regular file, read into
+/// a buffer otherwise (small files, pipes, `/dev/stdin`).
+pub enum FileBytes {
+    Mapped(memmap2::Mmap),
+    Read(Vec<u8>),
+}
+
+impl std::ops::Deref for FileBytes {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            FileBytes::Mapped(m) => m,
+            FileBytes::Read(v) => v,
+        }
+    }
+}
+
+/// Files at least this large are mapped rather than read.
+const MAP_AT_LEAST: u64 = 1 << 20;
+
+/// The whole of `path`, as [`std::fs::read`] gives it, but mapped when it is
+/// a regular file of 1 MiB or more. Reading a 200 MB image copies it out of
+/// the page cache into freshly zeroed pages: about 0.1 s of CPU that the
+/// decoder then cannot use (measured with `imgtool diff` on two 4096²
+/// float EXRs). Mapping shares the page cache instead.
+///
+/// A mapped file that another process truncates while it is being decoded
+/// makes the next access to the lost pages a bus error (SIGBUS), as with any
+/// program that maps its input; files are only read, never changed through
+/// the map.
+pub fn read_bytes(path: &Path) -> io::Result<FileBytes> {
+    let file = fs::File::open(path)?;
+    let meta = file.metadata()?;
+    if meta.is_file() && meta.len() >= MAP_AT_LEAST {
+        // SAFETY: the map is read-only and lives no longer than the returned
+        // value; see the note above on concurrent truncation.
+        if let Ok(map) = unsafe { memmap2::Mmap::map(&file) } {
+            #[cfg(unix)]
+            let _ = map.advise(memmap2::Advice::WillNeed);
+            return Ok(FileBytes::Mapped(map));
+        }
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    io::Read::read_to_end(&mut &file, &mut bytes)?;
+    Ok(FileBytes::Read(bytes))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,3 +169,4 @@ pub fn matching_filenames(prefix: &str) -> Result<Vec<String>, String> {
     names.sort();
     Ok(names)
 }
+

@@ -442,22 +442,42 @@ impl<'a> ScanLines<'a> {
         band: &mut [T],
         make: impl Fn([u8; SIZE]) -> T + Copy,
     ) -> Result<(), String> {
+        self.chunk_into_layout(k, channels, band, false, make)
+    }
+
+    /// [`chunk_into`](Self::chunk_into), or with `planar` each line as
+    /// `channels.len()` runs of `w` values, one per channel (the file's own
+    /// layout, which the conversion loops vectorise over).
+    fn chunk_into_layout<const SIZE: usize, T: Copy>(
+        &self,
+        k: usize,
+        channels: &[usize],
+        band: &mut [T],
+        planar: bool,
+        make: impl Fn([u8; SIZE]) -> T + Copy,
+    ) -> Result<(), String> {
         let nco = channels.len();
-        let lines = band.len() / (self.w * nco);
-        let line_bytes = self.w * self.nc * SIZE;
+        let w = self.w;
+        let lines = band.len() / (w * nco);
+        let line_bytes = w * self.nc * SIZE;
         let data = self.chunk_bytes(k, lines * line_bytes)?;
-        let plane = self.w * SIZE;
-        for (l, dst) in band.chunks_exact_mut(self.w * nco).enumerate() {
+        let plane = w * SIZE;
+        for (l, dst) in band.chunks_exact_mut(w * nco).enumerate() {
             for (c, &fc) in channels.iter().enumerate() {
                 let at = l * line_bytes + fc * plane;
                 match &data {
+                    Stored::Raw(b) if planar => gather_raw_contiguous(&b[at..at + plane], &mut dst[c * w..(c + 1) * w], make),
                     Stored::Raw(b) => gather_raw(&b[at..at + plane], &mut dst[c..], nco, make),
                     Stored::Split(t) => {
                         // Byte m of the stream is t[m / 2] in the first half
                         // when m is even, in the second when odd.
                         let (lo, hi) = t.split_at(t.len() / 2);
                         let r = at / 2..(at + plane) / 2;
-                        gather_split(&lo[r.clone()], &hi[r], &mut dst[c..], nco, make)
+                        if planar {
+                            gather_split_contiguous(&lo[r.clone()], &hi[r], &mut dst[c * w..(c + 1) * w], make)
+                        } else {
+                            gather_split(&lo[r.clone()], &hi[r], &mut dst[c..], nco, make)
+                        }
                     }
                 }
             }
@@ -546,12 +566,15 @@ impl ExrLines<'_> {
 
     /// Band `b` (lines `16 b` up to the next 16 or the image's end) as
     /// float values, `channels.len()` per pixel: file channel `channels[c]`
-    /// at position `c`. `scratch` holds half data before conversion; both
-    /// buffers are resized and may be reused across calls.
+    /// at position `c`; or, with `planar`, each line as one run of `w`
+    /// values per channel, in the order of `channels`. `scratch` holds half
+    /// data before conversion; both buffers are resized and may be reused
+    /// across calls.
     pub fn read_band(
         &self,
         b: usize,
         channels: &[usize],
+        planar: bool,
         scratch: &mut Vec<u16>,
         out: &mut Vec<f32>,
     ) -> Result<(), String> {
@@ -571,14 +594,14 @@ impl ExrLines<'_> {
             for k in chunks {
                 let at = (k * lpc - y) * row;
                 let lines = lpc.min(l.h - k * lpc);
-                l.chunk_into::<2, u16>(k, channels, &mut scratch[at..at + lines * row], u16::from_le_bytes)?;
+                l.chunk_into_layout::<2, u16>(k, channels, &mut scratch[at..at + lines * row], planar, u16::from_le_bytes)?;
             }
             scratch.reinterpret_cast::<f16>().convert_to_f32_slice(out);
         } else {
             for k in chunks {
                 let at = (k * lpc - y) * row;
                 let lines = lpc.min(l.h - k * lpc);
-                l.chunk_into::<4, f32>(k, channels, &mut out[at..at + lines * row], f32::from_le_bytes)?;
+                l.chunk_into_layout::<4, f32>(k, channels, &mut out[at..at + lines * row], planar, f32::from_le_bytes)?;
             }
         }
         Ok(())
@@ -598,6 +621,22 @@ enum Stored<'a> {
 fn gather_raw<const SIZE: usize, T>(src: &[u8], dst: &mut [T], stride: usize, make: impl Fn([u8; SIZE]) -> T) {
     for (v, d) in src.chunks_exact(SIZE).zip(dst.iter_mut().step_by(stride)) {
         *d = make(std::array::from_fn(|m| v[m]));
+    }
+}
+
+/// [`gather_raw`] into consecutive entries (a loop the compiler vectorises).
+fn gather_raw_contiguous<const SIZE: usize, T>(src: &[u8], dst: &mut [T], make: impl Fn([u8; SIZE]) -> T) {
+    for (v, d) in src.chunks_exact(SIZE).zip(dst.iter_mut()) {
+        *d = make(std::array::from_fn(|m| v[m]));
+    }
+}
+
+/// [`gather_split`] into consecutive entries (a loop the compiler vectorises).
+#[inline]
+fn gather_split_contiguous<const SIZE: usize, T>(lo: &[u8], hi: &[u8], dst: &mut [T], make: impl Fn([u8; SIZE]) -> T) {
+    let half = SIZE / 2;
+    for ((l, h), d) in lo.chunks_exact(half).zip(hi.chunks_exact(half)).zip(dst.iter_mut()) {
+        *d = make(std::array::from_fn(|m| if m % 2 == 0 { l[m / 2] } else { h[m / 2] }));
     }
 }
 

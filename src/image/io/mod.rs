@@ -103,7 +103,7 @@ pub fn read_reporting(
     reporter: &mut Reporter,
 ) -> Result<ImageAndMetadata, ImageError> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| ImageError::Io {
+    let bytes = crate::util::file::read_bytes(path).map_err(|source| ImageError::Io {
         file: name.clone(),
         source,
     })?;

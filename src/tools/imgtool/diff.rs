@@ -285,6 +285,78 @@ fn chunk_kernel_impl<const N: usize, const WRITE: bool, const COUNT: bool>(
     Partial { err: err.to_vec(), sum_a: sa.to_vec(), sum_b: sb.to_vec(), inf_a, inf_b, n_warn, n_fail }
 }
 
+/// One channel's sums over a run of values (see [`PlaneSums`]).
+struct PlaneSums {
+    err: f64,
+    sum_a: f64,
+    sum_b: f64,
+    inf_a: u64,
+    inf_b: u64,
+}
+
+/// The sums of [`chunk_kernel_impl`] for one channel of one line, with the
+/// same treatment of infinities, in four interleaved partial sums so that
+/// the loop vectorises (a single f64 sum is a chain of dependent adds).
+fn plane_kernel(a: &[f32], b: &[f32], metric: Metric) -> PlaneSums {
+    use glam::{DVec4, Vec4};
+    let term = |u: f64, v: f64| match metric {
+        Metric::Mae => (u - v).abs(),
+        Metric::Mse | Metric::Flip => (u - v) * (u - v),
+        Metric::Mrse => (u - v) * (u - v) / ((v + 0.01) * (v + 0.01)),
+    };
+    let term4 = |u: DVec4, v: DVec4| {
+        let d = u - v;
+        let e = match metric {
+            Metric::Mae => d.abs(),
+            Metric::Mse | Metric::Flip => d * d,
+            Metric::Mrse => d * d / ((v + 0.01) * (v + 0.01)),
+        };
+        // Infinite terms (MRSE can give them for finite values) are
+        // skipped; the terms are never negative.
+        DVec4::select(e.cmpeq(DVec4::INFINITY), DVec4::ZERO, e)
+    };
+    // Four lanes of sums, each taking every fourth value, for the runs with
+    // no infinities (almost all): vector code without selections.
+    let (mut err4, mut sa4, mut sb4) = (DVec4::ZERO, DVec4::ZERO, DVec4::ZERO);
+    // The rest, one value at a time, with infinities counted and replaced
+    // by 0 as in `chunk_kernel_impl`.
+    let (mut err, mut sa, mut sb) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut inf_a, mut inf_b) = (0u64, 0u64);
+    let mut one = |u: f32, v: f32| {
+        inf_a += u.is_infinite() as u64;
+        inf_b += v.is_infinite() as u64;
+        let u = if u.is_infinite() { 0.0 } else { u };
+        let v = if v.is_infinite() { 0.0 } else { v };
+        sa += u as f64;
+        sb += v as f64;
+        let e = term(u as f64, v as f64);
+        err += if e.is_infinite() { 0.0 } else { e };
+    };
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (pa, pb) in ca.zip(cb) {
+        let (u, v) = (Vec4::from_slice(pa), Vec4::from_slice(pb));
+        if !(u.is_finite() & v.is_finite()) {
+            // NaN is not infinite: such runs go value by value too, with
+            // the same result.
+            pa.iter().zip(pb).for_each(|(&u, &v)| one(u, v));
+            continue;
+        }
+        let (u, v) = (u.as_dvec4(), v.as_dvec4());
+        sa4 += u;
+        sb4 += v;
+        err4 += term4(u, v);
+    }
+    ra.iter().zip(rb).for_each(|(&u, &v)| one(u, v));
+    PlaneSums {
+        err: err + err4.element_sum(),
+        sum_a: sa + sa4.element_sum(),
+        sum_b: sb + sb4.element_sum(),
+        inf_a,
+        inf_b,
+    }
+}
+
 /// [`chunk_kernel`] for any channel count: the common counts get their own
 /// instances; others go one channel at a time through the 1-channel one
 /// (on strided copies).
@@ -464,9 +536,27 @@ fn compare_streamed(
         .map_init(
             || (Vec::new(), Vec::new(), Vec::new()),
             |(scratch, a, b), k| {
-                image.read_band(k, channels, scratch, a).ok()?;
-                reference.read_band(k, ref_channels, scratch, b).ok()?;
-                Some(chunk_dispatch(a, b, None, nc, metric, thresholds))
+                // Without thresholds nothing is per pixel, so each line is
+                // compared a channel at a time in the file's own layout.
+                let planar = thresholds.is_none();
+                image.read_band(k, channels, planar, scratch, a).ok()?;
+                reference.read_band(k, ref_channels, planar, scratch, b).ok()?;
+                if !planar {
+                    return Some(chunk_dispatch(a, b, None, nc, metric, thresholds));
+                }
+                let w = image.resolution()[0] as usize;
+                let mut p = Partial::new(nc);
+                for (la, lb) in a.chunks_exact(w * nc).zip(b.chunks_exact(w * nc)) {
+                    for (c, (pa, pb)) in la.chunks_exact(w).zip(lb.chunks_exact(w)).enumerate() {
+                        let q = plane_kernel(pa, pb, metric);
+                        p.err[c] += q.err;
+                        p.sum_a[c] += q.sum_a;
+                        p.sum_b[c] += q.sum_b;
+                        p.inf_a += q.inf_a;
+                        p.inf_b += q.inf_b;
+                    }
+                }
+                Some(p)
             },
         )
         .collect();
@@ -774,7 +864,10 @@ fn run_streamed(o: &Options, ctx: &mut Ctx) -> Option<i32> {
     if !is_exr(&o.image_file) || !is_exr(&o.reference_file) {
         return None;
     }
-    let (ref_bytes, bytes) = rayon::join(|| std::fs::read(&o.reference_file), || std::fs::read(&o.image_file));
+    let (ref_bytes, bytes) = rayon::join(
+        || crate::util::file::read_bytes(Path::new(&o.reference_file)),
+        || crate::util::file::read_bytes(Path::new(&o.image_file)),
+    );
     let (ref_bytes, bytes) = (ref_bytes.ok()?, bytes.ok()?);
     // Warnings (an unknown colour space) are printed by the general path
     // when it runs; keep them back until this one is known to apply.
