@@ -3,8 +3,9 @@
 //! (spec §2.3–2.8). Expected transforms are computed here from closed forms
 //! (rotation formulas, hand-derived LookAt frames), not by the library.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use glam::Vec3;
 use pbrt::color::NamedColorSpace;
@@ -97,14 +98,9 @@ fn rot_z(deg: f32, p: [f32; 3]) -> [f32; 3] {
     [p[0] * c - p[1] * s, p[0] * s + p[1] * c, p[2]]
 }
 
-static COUNTER: AtomicUsize = AtomicUsize::new(0);
-
-/// A fresh temporary folder for Import/Include fixtures.
-fn temp_dir() -> PathBuf {
-    let n = COUNTER.fetch_add(1, Ordering::SeqCst);
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-builder-{}-{}", std::process::id(), n));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh temporary folder for Import/Include fixtures, removed when dropped.
+fn temp_dir() -> common::TestDir {
+    common::temp_dir("builder")
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
@@ -808,7 +804,7 @@ fn textures() {
         [0.0, 0.0, 3.0],
     );
     assert!(d.spectrum_texture("img").is_some());
-    assert_eq!(d.search_directory.as_deref(), Some(dir.as_path()));
+    assert_eq!(d.search_directory.as_deref(), Some(dir.path()));
 }
 
 #[test]

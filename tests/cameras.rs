@@ -8,9 +8,10 @@
 //! differentials against finite differences, motion through the shutter,
 //! `approximate_dp_dxy`, metadata, and creation errors with locations.
 
+mod common;
+
 use std::f64::consts::PI as PI64;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::path::Path;
 
 use glam::{Vec2, Vec3};
 use pbrt::cameras::realistic::{RealisticSettings, EXIT_PUPIL_SEGMENTS};
@@ -105,18 +106,13 @@ impl Rng {
     }
 }
 
-static DIRS: AtomicUsize = AtomicUsize::new(0);
-
-fn temp_dir() -> PathBuf {
-    let n = DIRS.fetch_add(1, Ordering::SeqCst);
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-cameras-{}-{n}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn temp_dir() -> common::TestDir {
+    common::temp_dir("cameras")
 }
 
 /// A folder holding `lens.dat` with this text.
-fn lens_dir(text: &str) -> PathBuf {
+fn lens_dir(text: &str) -> common::TestDir {
     let dir = temp_dir();
     std::fs::write(dir.join("lens.dat"), text).unwrap();
     dir

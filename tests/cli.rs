@@ -4,19 +4,21 @@
 //! `tests/data/scenes/errors/`, whose expected messages and locations were
 //! taken from pbrt-v4's source (see each file's header), not from our output.
 
+mod common;
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-/// A fresh output image path, and the flags that render only a 2x2 corner
-/// into it (so that a plain run in the corpus folder writes nothing there).
-fn tiny_render_args(tag: &str) -> (PathBuf, Vec<String>) {
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-cli-{}-{}", tag, std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+/// A fresh scratch folder (removed when the guard is dropped), the output image
+/// path in it, and the flags that render only a 2x2 corner into that image (so
+/// that a plain run in the corpus folder writes nothing there).
+fn tiny_render_args(tag: &str) -> (common::TestDir, PathBuf, Vec<String>) {
+    let dir = common::temp_dir(&format!("cli-{tag}"));
     let out = dir.join("out.exr");
-    let _ = std::fs::remove_file(&out);
-    let args = vec!["--outfile".to_string(), out.to_string_lossy().into_owned(), "--pixelbounds".into(), "0,2,0,2".into()];
-    (out, args)
+    let args =
+        vec!["--outfile".to_string(), out.to_string_lossy().into_owned(), "--pixelbounds".into(), "0,2,0,2".into()];
+    (dir, out, args)
 }
 
 fn pbrt() -> Command {
@@ -200,7 +202,7 @@ fn argument_spellings() {
         &["--disable-wavelength-jitter", "--disable-image-textures"],
     ];
     for args in spellings {
-        let (out, extra) = tiny_render_args("spellings");
+        let (_dir, out, extra) = tiny_render_args("spellings");
         let mut v = args.to_vec();
         v.extend(extra.iter().map(String::as_str));
         v.push("minimal.pbrt");
@@ -217,7 +219,7 @@ fn argument_spellings() {
 
 #[test]
 fn plain_run_renders_and_writes_the_image() {
-    let (out, extra) = tiny_render_args("plain");
+    let (_dir, out, extra) = tiny_render_args("plain");
     let mut v: Vec<&str> = extra.iter().map(String::as_str).collect();
     v.push("instances.pbrt");
     let o = run(&v);
@@ -227,7 +229,7 @@ fn plain_run_renders_and_writes_the_image() {
     let img = pbrt::image::io::read(&out).expect("the image is written").image;
     assert_eq!(img.resolution(), [2, 2]);
 
-    let (out, extra) = tiny_render_args("quiet");
+    let (_dir, out, extra) = tiny_render_args("quiet");
     let mut v: Vec<&str> = vec!["--quiet"];
     v.extend(extra.iter().map(String::as_str));
     v.push("instances.pbrt");
@@ -241,7 +243,7 @@ fn plain_run_renders_and_writes_the_image() {
 fn plain_run_reads_stdin() {
     let text = b"WorldBegin\nShape \"sphere\"\n";
     for args in [&[][..], &["-"]] {
-        let (out, extra) = tiny_render_args("stdin");
+        let (_dir, out, extra) = tiny_render_args("stdin");
         let mut v: Vec<&str> = extra.iter().map(String::as_str).collect();
         v.extend_from_slice(args);
         let o = run_in(&scenes_dir(), &v, Some(text));
@@ -309,7 +311,7 @@ fn valid_corpus() {
     let dir = scenes_dir().join("valid");
     let mut failures = Vec::new();
     for name in valid_scenes() {
-        let (_, extra) = tiny_render_args("valid");
+        let (_dir, _, extra) = tiny_render_args("valid");
         let mut v: Vec<&str> = vec!["--quiet"];
         v.extend(extra.iter().map(String::as_str));
         let mut plain = v.clone();
@@ -417,7 +419,7 @@ fn error_corpus_messages_and_locations() {
         assert!(!expects.is_empty(), "{}: no expectation", name);
         // Not --quiet: it hides the deferred errors (pbrt-v4 prints them
         // with Error(), which --quiet silences).
-        let (_, extra) = tiny_render_args("errors");
+        let (_dir, _, extra) = tiny_render_args("errors");
         let mut v: Vec<&str> = extra.iter().map(String::as_str).collect();
         v.push(name);
         let o = run_in(&dir, &v, None);
@@ -453,8 +455,7 @@ fn error_corpus_messages_and_locations() {
 
 #[test]
 fn utf16_byte_order_mark() {
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-cli-bom-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("cli-bom");
     for (i, bom) in [[0xffu8, 0xfe], [0xfe, 0xff]].iter().enumerate() {
         let name = format!("bom{}.pbrt", i);
         let mut bytes = bom.to_vec();
@@ -471,7 +472,6 @@ fn utf16_byte_order_mark() {
         );
         assert!(stderr(&o).lines().any(|l| l == want), "{}", stderr(&o));
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -513,7 +513,7 @@ fn quiet_keeps_only_fatal_errors() {
     let lines: Vec<String> = stderr(&o).lines().map(str::to_string).collect();
     assert_eq!(lines, ["Error: Fatal errors during scene construction"]);
 
-    let (out, extra) = tiny_render_args("quiet-errors");
+    let (_dir, out, extra) = tiny_render_args("quiet-errors");
     let mut v: Vec<&str> = vec!["--quiet"];
     v.extend(extra.iter().map(String::as_str));
     v.push("gs_color_space_unknown.pbrt");
@@ -532,9 +532,7 @@ fn quiet_keeps_only_fatal_errors() {
 /// the output is a scene that builds.
 #[test]
 fn toply_writes_ply_files_in_the_current_directory() {
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-cli-toply-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("cli-toply");
     let scene = scenes_dir().join("valid/large_mesh.pbrt");
     let scene = scene.to_string_lossy().into_owned();
     let o = run_in(&dir, &["--toply", &scene], None);
@@ -545,7 +543,7 @@ fn toply_writes_ply_files_in_the_current_directory() {
     let ply = std::fs::read(dir.join("mesh_00001.ply")).expect("PLY written");
     assert!(ply.starts_with(b"ply\n"));
 
-    let (image, extra) = tiny_render_args("toply");
+    let (_image_dir, image, extra) = tiny_render_args("toply");
     let mut v: Vec<&str> = vec!["--quiet"];
     v.extend(extra.iter().map(String::as_str));
     let built = run_in(&dir, &v, Some(out.as_bytes()));
@@ -562,7 +560,6 @@ fn toply_writes_ply_files_in_the_current_directory() {
         .unwrap();
     assert_eq!(code(&o), 0);
     assert!(dir.join("geom_00001.ply").exists());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// `--upgrade` end to end on a pbrt-v3 fragment (spec §2.9): `matte`

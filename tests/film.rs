@@ -25,6 +25,8 @@
 //!   attributes, the OpenEXR spectral layout's channel names (the bucket
 //!   centres rounded half to even, as C's `%.3f`).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use glam::{Vec2, Vec3};
@@ -104,10 +106,9 @@ fn assert_rgb_close(got: [f32; 3], want: [f32; 3], rel: f32, what: &str) {
     }
 }
 
-fn tmp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pbrt-film-test-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn tmp_dir(name: &str) -> common::TestDir {
+    common::temp_dir(&format!("film-{name}"))
 }
 
 fn file_text(dir: &Path, name: &str) -> String {
@@ -727,7 +728,6 @@ check(np.allclose(h['chromaticities'][:6], (0.708, 0.292, 0.170, 0.797, 0.131, 0
 "
         ),
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `S0.<centre>nm` names by integer arithmetic: the centres
@@ -793,7 +793,6 @@ check(all(ch[n].pixels.dtype == np.float16 for n in ch), 'not half')
     let f = film("Film \"spectral\" \"integer nbuckets\" [3] \"float lambdamin\" [400] \"float lambdamax\" [700] \"integer xresolution\" [1] \"integer yresolution\" [1]");
     let Film::Spectral(sf) = &f else { panic!() };
     assert_eq!(sf.channel_names()[3..], spectral_names(400, 700, 3)[..]);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -821,7 +820,6 @@ check(ch['N.Z'].pixels[1, 1] == -1.0 and ch['N.Z'].pixels[0, 0] == 0.0, 'N.Z %r'
 "
         ),
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -840,5 +838,4 @@ fn other_formats_by_extension() {
     }
     let f = film(&format!("Film \"rgb\" \"string filename\" \"{}\"", file_text(&dir, "x.bogus")));
     assert!(f.write_image_reporting(&ImageMetadata::default(), 1.0, &mut Reporter::silent()).is_err());
-    let _ = std::fs::remove_dir_all(&dir);
 }

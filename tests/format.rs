@@ -7,6 +7,8 @@
 //! pbrt-v4's conversions; `--toply` writes PLY files whose data equals the
 //! original arrays (read back with a small reader written here).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use pbrt::scene::parser::parse_string;
@@ -920,11 +922,9 @@ fn read_ply(path: &Path) -> Ply {
     Ply { vertex_props: vprops, face_props: fprops, vertices, faces }
 }
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pbrt-rs-format-{}-{}", name, std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn temp_dir(name: &str) -> common::TestDir {
+    common::temp_dir(&format!("format-{name}"))
 }
 
 /// A grid mesh of (n+1)² vertices and 2n² triangles, with awkward floats.
@@ -1033,7 +1033,6 @@ fn toply_writes_large_meshes_with_their_data() {
     // The output reads back as the same directives, and settles under --format.
     assert_eq!(record(&fmt(&out)), record(&out));
     assert_eq!(fmt(&fmt(&out)), fmt(&out));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -1053,7 +1052,6 @@ fn toply_with_upgrade_keeps_v3_uvs_in_the_ply() {
     for (i, v) in ply.vertices.iter().enumerate() {
         assert_eq!(bits(&v[3..5]), bits(&g.uv[2 * i..2 * i + 2]));
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -1068,5 +1066,4 @@ fn toply_leaves_a_broken_mesh_inline() {
         && d.message
             == "trianglemesh has out of-bounds vertex index 7 (3 \"P\" values were given. Discarding this mesh."));
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
-    let _ = std::fs::remove_dir_all(&dir);
 }

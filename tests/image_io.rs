@@ -8,6 +8,8 @@
 //! (the `image`, `exr` and `qoi` crates used directly), never from our own
 //! output.
 
+mod common;
+
 use std::panic::{self, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
@@ -20,10 +22,9 @@ use pbrt::util::bounds::Bounds2i;
 use pbrt::util::error::{Reporter, Severity};
 use pbrt::util::transform::Matrix4;
 
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pbrt-rs-image-io-{}-{tag}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn tmpdir(tag: &str) -> common::TestDir {
+    common::temp_dir(&format!("image-io-{tag}"))
 }
 
 /// A deterministic generator for test data (SplitMix64).
@@ -145,7 +146,6 @@ fn exr_float_round_trip_with_all_metadata_and_gbuffer_channels() {
         assert_eq!(channel_of(&back, name), channel_of(&image, name), "channel {name}");
     }
     assert_eq!(md2, md);
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -181,7 +181,6 @@ fn exr_half_round_trip_and_u256_written_as_half() {
             .collect();
         assert_eq!(channel_of(&back, name), want);
     }
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -200,7 +199,6 @@ fn exr_chromaticities_map_to_colour_spaces() {
         let (_, back, _) = write_read(&img, &md, &d.join("cs.exr"));
         assert!(back.color_space == Some(cs));
     }
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 /// Files written by the `exr` crate directly: mixed channel types are an
@@ -264,7 +262,6 @@ fn exr_files_from_an_independent_writer() {
         "{}",
         w[0]
     );
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -311,7 +308,6 @@ fn png_8bit_round_trip_is_exact_and_16bit_reads_as_linear_half() {
     let r = read_reporting(&pla, None, &mut Reporter::silent()).unwrap();
     assert_eq!(r.image.channel_names(), ["Y"]);
     assert_eq!(r.image.f16_data()[2].to_f32(), 1.0);
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -340,7 +336,6 @@ fn png_quantisation_dithers_and_counts_clamped_values() {
         "{}",
         w[0]
     );
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -448,7 +443,6 @@ fn writer_channel_rules() {
         err.contains("only 3 and 4 channel images are supported for QOI"),
         "{err}"
     );
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -483,7 +477,6 @@ fn pfm_round_trip_byte_orders_and_scale() {
         .unwrap_err()
         .to_string();
     assert_eq!(err, "x.pfm: unable to decode PFM file type \"P7\"");
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -509,7 +502,6 @@ fn hdr_round_trip_within_rgbe_precision() {
     assert_eq!(rep.warnings().count(), 1);
     assert_eq!(back.f32_data()[0], 0.0);
     assert!((back.f32_data()[1] - 0.5).abs() < 0.5 / 128.0);
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -533,7 +525,6 @@ fn qoi_round_trip_and_flags() {
     assert_eq!(back.encoding(), ColorEncoding::Srgb);
     let exact = 255.0 * linear_to_srgb(0.5);
     assert!(back.u8_data().iter().all(|&b| (b as f32 - exact).abs() <= 1.0));
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -622,7 +613,6 @@ fn other_formats_read_through_the_image_crate_as_srgb_u256() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("missing.png"), "{err}");
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -638,7 +628,6 @@ fn writes_leave_no_temporary_files() {
         .collect();
     names.sort();
     assert_eq!(names, ["x.exr", "x.hdr", "x.pfm", "x.png", "x.qoi"]);
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -935,5 +924,4 @@ fn read_bytes_maps_large_files_and_reads_the_rest() {
     assert!(std::fs::metadata(&fe).unwrap().len() >= 1 << 20);
     let back = pbrt::image::io::read(&fe).unwrap();
     assert_eq!(back.image, im);
-    let _ = std::fs::remove_dir_all(&d);
 }

@@ -10,6 +10,8 @@
 //! independent reader. Truncated, bit-flipped and hostile files must give
 //! an error naming the file, never a panic.
 
+mod common;
+
 use std::panic::{self, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 
@@ -378,8 +380,7 @@ fn partial_alpha_removes_the_white_matte() {
 
 #[test]
 fn the_content_decides_whatever_the_extension() {
-    let d = std::env::temp_dir().join(format!("pbrt-rs-psd-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
+    let d = common::temp_dir("psd");
     let psd = Psd::rgb(3, 5, 4, 8, true, 3);
     for name in ["a.psd", "b.PSD", "c.texture"] {
         let path = d.join(name);
@@ -393,7 +394,6 @@ fn the_content_decides_whatever_the_extension() {
         .unwrap_err()
         .to_string();
     assert!(e.ends_with("x.psd: no support for reading images with this extension"), "{e}");
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 /// `bytes` with the big-endian `value` written at `at`.

@@ -6,7 +6,7 @@
 //! published sRGB matrix and CIE chromaticities, the documented output
 //! formats), never from the commands' own output.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use pbrt::color::RgbColorSpace;
 use pbrt::image::{Image, ImageMetadata, WrapMode};
@@ -19,7 +19,7 @@ use pbrt::util::error::Reporter;
 mod common;
 use common::{run, s};
 
-fn temp_dir() -> PathBuf {
+fn temp_dir() -> common::TestDir {
     common::temp_dir("imgtool-cmds")
 }
 

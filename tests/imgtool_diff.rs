@@ -14,7 +14,7 @@ use pbrt::image::{Image, ImageMetadata, WrapMode};
 mod common;
 use common::{run, s};
 
-fn temp_dir() -> PathBuf {
+fn temp_dir() -> common::TestDir {
     common::temp_dir("imgtool-diff")
 }
 
@@ -572,7 +572,8 @@ fn makesky_writes_a_symmetric_upper_hemisphere() {
 /// sin e = 1 − (8/15)².
 #[test]
 fn makesky_puts_the_sun_where_the_mapping_says() {
-    let f = temp_dir().join("sun.exr");
+    let dir = temp_dir();
+    let f = dir.join("sun.exr");
     let r = 23.0f64 / 15.0 - 1.0;
     let e = (1.0 - r * r).asin().to_degrees();
     let o = run(&["makesky", "--outfile", s(&f), "--resolution", "15", "--elevation", &format!("{e:.9}")]);
@@ -591,7 +592,8 @@ fn makesky_puts_the_sun_where_the_mapping_says() {
 
 #[test]
 fn makesky_checks_its_ranges() {
-    let f = temp_dir().join("sky.exr");
+    let dir = temp_dir();
+    let f = dir.join("sky.exr");
     let cases: &[(&[&str], &str)] = &[
         (&["makesky"], "imgtool makesky: --outfile must be specified\n"),
         (&["makesky", "--outfile", s(&f), "--albedo", "1.5"], "imgtool makesky: --albedo must be between 0 and 1\n"),

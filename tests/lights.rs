@@ -19,10 +19,11 @@
 //! - `LightBounds` importance as pbrt-v4's `LightBounds.Basics`;
 //! - creation errors with pbrt-v4's messages.
 
+mod common;
 mod stats;
 
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 use glam::{DVec3, Vec2, Vec3};
@@ -234,10 +235,9 @@ fn ctx_at(p: Vec3, n: Vec3) -> LightSampleContext {
     LightSampleContext::new(Point3fi::exact(p), n, n)
 }
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pbrt-lights-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn temp_dir(tag: &str) -> common::TestDir {
+    common::temp_dir(&format!("lights-{tag}"))
 }
 
 /// Writes a float RGB image (PFM) whose pixel (x, y), y from the top, is
@@ -663,7 +663,6 @@ fn goniometric_and_projection_creation_power_and_orientation() {
     });
     // The RGB emission's luminance is the luminance vector's (±1 %).
     assert!(rel(power, 15.0) < 2e-2, "projection power {power}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 // ---------------------------------------------------------------------------
@@ -842,7 +841,6 @@ fn image_infinite_light_sampling_matches_densities() {
             "normal {nrm}: MC {est} vs quadrature {quad}"
         );
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// ∫ le(ω) max(0, ω_z) dω at `p` per wavelength.
@@ -884,7 +882,6 @@ fn image_infinite_illuminance_follows_pbrt_v4() {
             "Phi {phi:?} vs {quad:?}"
         );
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -984,7 +981,6 @@ fn portal_light_samples_through_the_portal() {
     for k in 0..4 {
         assert!(rel(a[k] as f64, b[k] as f64) < 1e-4);
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 // ---------------------------------------------------------------------------
@@ -1113,7 +1109,6 @@ fn area_light_power_parameter_gives_requested_power() {
     assert!(rel(p, 12.0) < 1.5e-2, "image power {p}");
     let phi = y_integral(|lambda| l.phi(lambda));
     assert!(rel(phi, p) < 1e-2, "image Phi {phi} vs {p}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// ∫ȳ ∫_A ∫_Ω L |cos θ| dω dA, with area points from stratified shape
@@ -1377,5 +1372,4 @@ fn creation_errors_follow_pbrt_v4() {
         .unwrap()
         .l[0];
     assert!(a > 0.0 && rel(a as f64, b as f64) < 1e-6);
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -19,6 +19,8 @@
 //!   (unknown type, unused parameter, later-issue types, conductor
 //!   `reflectance` with `eta`, bad `mix` lists, deprecated `none`).
 
+mod common;
+
 use std::f32::consts::FRAC_1_PI;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -106,16 +108,9 @@ fn normal_reflectance(b: &BxDF) -> [f32; N_SPECTRUM_SAMPLES] {
     (s.f * s.wi.z / s.pdf).values
 }
 
-struct TempDir(PathBuf);
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-fn temp_dir(tag: &str) -> TempDir {
-    let d = std::env::temp_dir().join(format!("pbrt-materials-{}-{}", tag, std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    TempDir(d)
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn temp_dir(tag: &str) -> common::TestDir {
+    common::temp_dir(&format!("materials-{tag}"))
 }
 
 // ---------------------------------------------------------------------------
@@ -422,11 +417,11 @@ fn constant_displacement_on_a_sphere() {
     assert!((bsdf.local_to_render(Vec3::Z) - Vec3::X).length() < 1e-6);
 }
 
-fn write_image(dir: &TempDir, name: &str, rgb: [f32; 3], channels: &[&str]) -> PathBuf {
+fn write_image(dir: &common::TestDir, name: &str, rgb: [f32; 3], channels: &[&str]) -> PathBuf {
     let n = channels.len();
     let data: Vec<f32> = (0..4 * 4).flat_map(|_| rgb[..n].to_vec()).collect();
     let img = Image::from_f32(data, [4, 4], channels).unwrap();
-    let path = dir.0.join(name);
+    let path = dir.join(name);
     pbrt::image::write(&img, &ImageMetadata::default(), &path).unwrap();
     path
 }

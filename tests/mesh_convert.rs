@@ -3,22 +3,18 @@
 //! files whose content is known by construction (hand-written here or in
 //! tests/data/meshes, whose PROVENANCE.md says how each was made).
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use glam::Vec3;
 use pbrt::mesh::io::{read_mesh_file, write_mesh_file, WriteOptions};
 use pbrt::mesh::{Mesh, MeshSet, UpAxis};
 use pbrt::tools::plytool::{self, Ctx};
 
-static COUNTER: AtomicUsize = AtomicUsize::new(0);
-
-fn temp_dir() -> PathBuf {
-    let n = COUNTER.fetch_add(1, Ordering::SeqCst);
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-mesh-convert-{}-{n}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn temp_dir() -> common::TestDir {
+    common::temp_dir("mesh-convert")
 }
 
 fn data(name: &str) -> PathBuf {

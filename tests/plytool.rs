@@ -137,7 +137,6 @@ fn cat_prints_pbrts_lines() {
     assert_eq!(r.out, want);
     // The pentagon is skipped with pbrt-v4's warning.
     assert_eq!(r.err, "Warning: plymesh: Ignoring face with 5 vertices (only triangles and quads are supported!)\n");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -167,7 +166,6 @@ fn info_prints_pbrts_lines_for_ply_and_other_formats() {
     // No files: nothing printed, as pbrt-v4.
     let r = run(&["info"]);
     assert_eq!((r.code, r.out.as_str()), (0, ""));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A sphere of radius 1 with radial normals and lat-long uvs, `rings` ×
@@ -261,7 +259,6 @@ fn split_pieces_together_are_the_input() {
         (r.code, r.err),
         (1, format!("{}: sorry, mesh has faceIndices, which are not currently supported by plytool.\n", s(&qf)))
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A constant RGB float image written as PFM, its channels averaging to
@@ -380,5 +377,4 @@ fn displace_with_a_constant_image_moves_every_vertex_by_scale_times_value() {
     let r = run(&["displace", "--edge-length", "0", "--image", s(&img), "--outfile", s(&dir.join("x.ply")), s(&f)]);
     assert_eq!(r.code, 1);
     assert!(r.err.starts_with("Error: "), "{}", r.err);
-    let _ = std::fs::remove_dir_all(&dir);
 }

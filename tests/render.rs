@@ -325,5 +325,4 @@ fn plymesh_displacement_uses_the_scene_texture() {
     assert!((b.min.z - 0.25).abs() < 1e-5 && (b.max.z - 0.25).abs() < 1e-5, "{b:?}");
     // Edge splitting to 0.3 turned 2 triangles into many.
     assert!(created.scene.aggregate.prims.prims.len() > 8, "{}", created.scene.aggregate.prims.prims.len());
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -4,15 +4,15 @@
 //! waves of one sample), and Ctrl-C (SIGINT writes the image rendered so
 //! far, with the samples per pixel it has, and exits 130).
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pbrt-rs-render-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn temp_dir(tag: &str) -> common::TestDir {
+    common::temp_dir(&format!("render-cli-{tag}"))
 }
 
 fn pbrt(dir: &Path, args: &[&str]) -> std::process::Output {
@@ -61,7 +61,6 @@ fn pixelmaterial_reports_the_surface_at_the_pixel() {
     let o = pbrt(&dir, &["--quiet", "--pixelmaterial", "0,0", "sky.pbrt"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("No geometry visible at specified pixel."));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -104,7 +103,6 @@ fn mse_reference_output_has_one_line_per_sample() {
     assert!((rows[7].1 - mse).abs() <= 1e-3 * mse, "{} vs {mse}", rows[7].1);
     let recorded = out.metadata.mse.expect("MSE in the metadata") as f64;
     assert!((recorded - mse).abs() <= 1e-3 * mse);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -136,7 +134,6 @@ fn ctrl_c_writes_the_image_rendered_so_far() {
             assert!(img.image.get_channel_clamp([x, y], 1) > 0.0, "pixel ({x},{y}) is black");
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `--quick` (pbrt-v4): a quarter of the resolution and one sample per
@@ -159,5 +156,4 @@ fn quick_and_partial_images() {
     assert_eq!(o.status.code(), Some(0));
     let p = pbrt::image::io::read(&dir.join("p.exr")).unwrap();
     assert_eq!(p.metadata.samples_per_pixel, Some(8));
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -3,6 +3,8 @@
 //! trip RGB → coefficients → spectrum → XYZ → RGB, the table file loader on
 //! corrupt input, and the `rgb2spec_opt` command line.
 
+mod common;
+
 use pbrt::color::rgb2spec::{
     sigmoid, Rgb2SpecGamut, RgbSigmoidPolynomial, RgbToSpectrumTable, TableError,
 };
@@ -325,8 +327,7 @@ fn tool_usage_errors() {
     );
     assert!(text.contains("sRGB,eRGB,XYZ,ProPhotoRGB,ACES2065_1,REC2020,DCI_P3"));
 
-    let dir = std::env::temp_dir().join(format!("rgb2spec_test_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("rgb2spec-test");
     let file = dir.join("t.bin");
 
     let out = tool()
@@ -366,14 +367,14 @@ fn tool_usage_errors() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("Optimizing dci_p3 spectra..."));
     let t = RgbToSpectrumTable::load(&file).unwrap();
     assert_eq!((t.gamut(), t.resolution()), (Rgb2SpecGamut::DciP3, 5));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn cache_generates_loads_and_repairs() {
     use pbrt::color::rgb2spec::cache_file_name;
-    let dir = std::env::temp_dir().join(format!("rgb2spec_cache_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    // The cache folder itself starts missing, inside a scratch folder.
+    let scratch = common::temp_dir("rgb2spec-cache");
+    let dir = scratch.join("cache");
     let path = dir.join(cache_file_name(Rgb2SpecGamut::Xyz, 4));
     assert_eq!(path.file_name().unwrap(), "XYZ-4.v1.rgb2spec");
     // Missing folder and file: optimised and written.
@@ -391,7 +392,6 @@ fn cache_generates_loads_and_repairs() {
     let c = RgbToSpectrumTable::load_or_generate(&dir, Rgb2SpecGamut::Xyz, 4).unwrap();
     assert_eq!(c, a);
     assert_eq!(RgbToSpectrumTable::load(&path).unwrap(), a);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The indexed z-node search gives what pbrt-v4's FindInterval (a binary search) gives: the

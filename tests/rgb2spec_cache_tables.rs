@@ -2,13 +2,14 @@
 //! cache (`PBRT_RGB2SPEC_CACHE`). Its own test binary, so that setting the
 //! environment variable races with no other test.
 
+mod common;
+
 use pbrt::color::rgb2spec::{cache_file_name, Rgb2SpecGamut, RgbToSpectrumTable, RENDER_RES};
 use pbrt::color::RgbColorSpace;
 
 #[test]
 fn standard_spaces_attach_their_cached_tables() {
-    let dir = std::env::temp_dir().join(format!("rgb2spec_tables_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("rgb2spec-tables");
     // A valid res-64 sRGB table whose coefficients are all zero, so every
     // non-grey lookup is the sigmoid of 0: 1/2 at every wavelength (an
     // optimised table would give the RGB's own spectrum instead).
@@ -16,7 +17,7 @@ fn standard_spaces_attach_their_cached_tables() {
     let nodes: Vec<f32> = (0..r).map(|i| i as f32 / (r - 1) as f32).collect();
     let t = RgbToSpectrumTable::from_parts(Rgb2SpecGamut::Srgb, r, nodes, &vec![0.0; 9 * r * r * r]).unwrap();
     std::fs::write(dir.join(cache_file_name(Rgb2SpecGamut::Srgb, r)), t.to_bytes()).unwrap();
-    std::env::set_var("PBRT_RGB2SPEC_CACHE", &dir);
+    std::env::set_var("PBRT_RGB2SPEC_CACHE", dir.path());
 
     let srgb = RgbColorSpace::srgb();
     assert!(srgb.albedo_spectrum([0.2, 0.5, 0.8]).is_none(), "nothing attached before loading");
@@ -31,5 +32,4 @@ fn standard_spaces_attach_their_cached_tables() {
     let d65 = pbrt::spectrum::named::get("stdillum-D65").unwrap();
     let own = RgbColorSpace::new([0.6, 0.3], [0.3, 0.6], [0.15, 0.06], d65, None).unwrap();
     assert!(own.load_rgb_to_spectrum_table().is_err());
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -16,6 +16,8 @@
 //! A failing input is written to `target/robustness-failures/` so it can be
 //! replayed with `pbrt <file>`.
 
+mod common;
+
 use std::panic::{self, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
@@ -330,9 +332,8 @@ const CASE_LIMIT: Duration = Duration::from_secs(20);
 fn run_cases(label: &str, cases: Vec<(String, Vec<u8>)>, targets: &'static [Target]) {
     let total = cases.len() * targets.len();
     let (tx, rx) = mpsc::channel::<(usize, String, Option<String>)>();
-    let ply_dir = std::env::temp_dir().join(format!("pbrt-rs-robust-{}-{}", label, std::process::id()));
-    std::fs::create_dir_all(&ply_dir).unwrap();
-    let worker_ply_dir = ply_dir.clone();
+    let ply_dir = common::temp_dir(&format!("robust-{label}"));
+    let worker_ply_dir = ply_dir.to_path_buf();
     let worker_label = label.to_string();
     let worker = std::thread::Builder::new()
         .name(format!("robustness-{}", label))
@@ -375,7 +376,6 @@ fn run_cases(label: &str, cases: Vec<(String, Vec<u8>)>, targets: &'static [Targ
     }
     let _ = worker.join();
     panic::set_hook(prev_hook);
-    let _ = std::fs::remove_dir_all(&ply_dir);
     assert!(
         failures.is_empty(),
         "{}: {} of {} cases failed (inputs saved under target/robustness-failures/):\n{}",
@@ -402,8 +402,7 @@ const BUILD_AND_FORMAT: &[Target] = &[Target::Builder, Target::Format];
 fn corpus_itself_is_clean() {
     for (name, bytes) in corpus() {
         for &t in &[Target::Builder, Target::Format, Target::ToPly] {
-            let ply_dir = std::env::temp_dir().join(format!("pbrt-rs-robust-clean-{}", std::process::id()));
-            std::fs::create_dir_all(&ply_dir).unwrap();
+            let ply_dir = common::temp_dir("robust-clean");
             let r = panic::catch_unwind(AssertUnwindSafe(|| {
                 let tokenizer = Tokenizer::from_bytes(bytes.clone(), &name);
                 let search = valid_dir();
@@ -417,14 +416,13 @@ fn corpus_itself_is_clean() {
                     }
                     _ => {
                         let mut f = FormattingTarget::new(format_mode(t), Vec::<u8>::new(), Reporter::silent());
-                        f.set_ply_output(&ply_dir, "mesh");
+                        f.set_ply_output(ply_dir.path(), "mesh");
                         parse_tokenizer(&mut f, tokenizer, Some(&search))
                             .and_then(|_| f.end_of_files())
                             .and_then(|_| f.finish().result)
                     }
                 }
             }));
-            let _ = std::fs::remove_dir_all(&ply_dir);
             match r {
                 Ok(Ok(())) => {}
                 Ok(Err(e)) => panic!("{} [{:?}]: {}", name, t, e),
@@ -601,8 +599,7 @@ fn hostile_inputs() {
 /// a crash signal; an Include cycle ends.
 #[test]
 fn binary_survives_garbage() {
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-robust-bin-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("robust-bin");
     let mut rng = Pcg32::new(99, 7);
     // (file, contents, exit status of a plain run, of --format); None: not run.
     type Case = (String, Vec<u8>, Option<i32>, Option<i32>);
@@ -658,7 +655,6 @@ fn binary_survives_garbage() {
             assert!(start.elapsed() < Duration::from_secs(60), "{} {:?} took {:?}", name, mode, start.elapsed());
         }
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -5,6 +5,8 @@
 //! against the definition, the shapes of known spectra, the text output,
 //! thread-count independence and the command line.
 
+mod common;
+
 use std::collections::HashSet;
 
 use pbrt::samplers::*;
@@ -1042,11 +1044,9 @@ fn pspec_does_not_depend_on_thread_count() {
     assert_eq!(bits(&one), bits(&run_with(3)));
 }
 
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("pbrt-rs-pspec-{}-{}", name, std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn temp_dir(name: &str) -> common::TestDir {
+    common::temp_dir(&format!("pspec-{name}"))
 }
 
 fn run_pspec(args: &[&str], stdin: &[u8], cwd: &std::path::Path) -> (i32, String) {
@@ -1089,7 +1089,6 @@ fn pspec_writes_exr_and_text() {
     for (a, b) in r.spectrum.iter().zip(&one.spectrum) {
         assert!((a - b).abs() <= 1e-5 * b.max(1.0));
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -1122,7 +1121,6 @@ fn pspec_command_line() {
     assert!(err.contains("Must use power of 2 points for \"sobol.z\"."));
     let (code, err) = run_pspec(&["grid", "--npoints", "0"], b"", &dir);
     assert_eq!(code, 1, "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -1189,5 +1187,4 @@ fn pspec_reads_points() {
         warn.contains("pts-b: premature EOF. Read 1 / 16 points. Ignoring file."),
         "{warn}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -16,6 +16,7 @@
 //! - creation from scene parameters: defaults, pbrt-v4's Errors and fatal
 //!   errors, alpha, `plymesh` with a quad.
 
+mod common;
 mod stats;
 
 use std::f64::consts::PI;
@@ -1307,8 +1308,7 @@ fn write_pfm(path: &std::path::Path, w: usize, h: usize, rows_bottom_up: &[f32])
 
 #[test]
 fn emission_image_distribution_samples_patches() {
-    let dir = std::env::temp_dir().join(format!("pbrt-shapes-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("shapes-emission");
     let (w, h) = (4usize, 3usize);
     let values: Vec<f32> = (0..w * h)
         .map(|i| [0.0, 1.0, 3.0, 0.5, 2.0, 0.25][i % 6] + (i / 6) as f32)
@@ -1351,7 +1351,6 @@ fn emission_image_distribution_samples_patches() {
         .map(|&v| v as f64 / total * n as f64)
         .collect();
     assert_chi_square("emission image", &obs, &exp);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// Directions uniform in the cone of half-angle asin(R/d) about the
@@ -1908,8 +1907,7 @@ fn bilinear_meshes_from_parameters() {
 
 #[test]
 fn plymesh_quads_become_patches() {
-    let dir = std::env::temp_dir().join(format!("pbrt-shapes-ply-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("shapes-ply");
     let ply = "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n\
                element face 2\nproperty list uchar int vertex_indices\nend_header\n\
                0 0 0\n2 0 0\n2 1 0\n0 1 0\n3 3 3\n4 0 1 2 3\n3 1 4 2\n";
@@ -1957,7 +1955,6 @@ fn plymesh_quads_become_patches() {
     ]);
     let e = create_shapes("plymesh", &d, &identity(), false, &loc(), &opts, &mut rep).unwrap_err();
     assert!(e.message.contains("bumps: no such texture defined."), "{e}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -3,6 +3,8 @@
 //! Schott catalogue's refractive indices, closed-form densities, and
 //! pbrt-v4's documented behaviour (normalisation, `.spd` error texts).
 
+mod common;
+
 use pbrt::spectrum::{
     cie, daylight, inner_product, named, parse_spd, read_spd_file, sample_visible_wavelengths,
     spectrum_to_xyz, spectrum_to_y, visible_wavelengths_pdf, BlackbodySpectrum, ConstantSpectrum,
@@ -536,17 +538,18 @@ fn spectrum_enum_dispatch() {
 
 // --- .spd files --------------------------------------------------------------
 
-fn temp_file(name: &str, contents: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-spectrum-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+/// A scratch folder (removed when the guard is dropped) holding `name` with
+/// `contents`, and that file's path.
+fn temp_file(name: &str, contents: &str) -> (common::TestDir, std::path::PathBuf) {
+    let dir = common::temp_dir("spectrum-test");
     let p = dir.join(name);
     std::fs::write(&p, contents).unwrap();
-    p
+    (dir, p)
 }
 
 #[test]
 fn read_spd_with_comments() {
-    let p = temp_file(
+    let (_dir, p) = temp_file(
         "ok.spd",
         "# a measured spectrum\n400 0.5 # blue\n\n500\t1.0\n# trailer\n600 2.5e-1\n",
     );

@@ -4,8 +4,9 @@
 //! creation from parsed scenes (values by hand, sharing, errors with their
 //! locations).
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
@@ -49,14 +50,9 @@ fn lambda() -> SampledWavelengths {
     SampledWavelengths::sample_uniform(0.37)
 }
 
-static COUNTER: AtomicUsize = AtomicUsize::new(0);
-
-fn temp_dir() -> PathBuf {
-    let n = COUNTER.fetch_add(1, Ordering::SeqCst);
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-textures-{}-{}", std::process::id(), n));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn temp_dir() -> common::TestDir {
+    common::temp_dir("textures")
 }
 
 fn parse_with(options: PbrtOptions, text: &str) -> (SceneDescription, Reporter) {

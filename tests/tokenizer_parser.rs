@@ -5,6 +5,8 @@
 //! parameter typing and messages, `.gz`, Include/Import and the search
 //! directory, buffer boundaries, and hostile input.
 
+mod common;
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -31,11 +33,9 @@ fn token_error(s: &str) -> SceneError {
     tokens_of(Tokenizer::from_string(s)).expect_err("expected a tokenizer error")
 }
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("pbrt-rs-tp-{}-{}", tag, std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh scratch folder for this test, removed when the guard is dropped.
+fn temp_dir(tag: &str) -> common::TestDir {
+    common::temp_dir(&format!("tp-{tag}"))
 }
 
 fn gzip(bytes: &[u8]) -> Vec<u8> {
@@ -328,7 +328,6 @@ fn tokenize_file() {
         toks,
         ["WorldBegin", "# hello", "Integrator", "\"deep\"", "\"float density\"", "[", "2", "2.66612", "-5e-51", "]"]
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 // ---------------------------------------------------------------------------
@@ -932,7 +931,6 @@ fn gzip_input_gives_the_same_calls() {
     std::fs::write(&bad, bytes).unwrap();
     let e = parse_file(&mut Recorder::default(), &bad, None).unwrap_err();
     assert_eq!(e.message, format!("{}: invalid or corrupt compressed data", bad.display()));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -953,7 +951,7 @@ fn include_is_relative_to_the_command_line_file() {
     assert_eq!(
         r.calls,
         [
-            Call::SearchDir(Some(dir.clone())),
+            Call::SearchDir(Some(dir.to_path_buf())),
             Call::Plain("Identity"),
             Call::Floats("Translate", vec![1.0; 3]),
             Call::Plain("ReverseOrientation"),
@@ -982,7 +980,6 @@ fn include_is_relative_to_the_command_line_file() {
             Call::Floats("Scale", vec![1.0, 2.0, 3.0])
         ]
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -1004,7 +1001,6 @@ fn include_errors() {
         parse_str_no_end(&mut Recorder::default(), "\n Include \"nothere.pbrt\"", "x.pbrt", Some(&dir)).unwrap_err();
     assert_eq!(e.message, "nothere.pbrt: No such file or directory");
     assert_eq!(loc_of(&e), (2, 1));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -1029,7 +1025,6 @@ fn parse_files_sets_search_directories_and_ends_once() {
             Call::End
         ]
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 // ---------------------------------------------------------------------------
@@ -1153,7 +1148,6 @@ fn import_is_resolved_against_the_search_directory() {
     let mut f = Recorder::formatting();
     parse_str_no_end(&mut f, "Import \"geo.pbrt\"", "m.pbrt", Some(&dir)).unwrap();
     assert_eq!(f.calls, [Call::Import("geo.pbrt".into())]);
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -1,9 +1,11 @@
 //! Helpers shared by the `imgtool` integration tests: run the tool in memory
-//! and make fresh temporary folders; `geometry` holds mesh fixtures.
+//! and make fresh temporary folders (removed when their guard drops);
+//! `geometry` holds mesh fixtures.
 #![allow(dead_code)]
 
 pub mod geometry;
 
+use std::ops::Deref;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -26,13 +28,45 @@ pub fn run(args: &[&str]) -> Out {
 
 static COUNTER: AtomicUsize = AtomicUsize::new(0);
 
-/// A new empty folder, unique to this process and call; `tag` names the test file.
-pub fn temp_dir(tag: &str) -> PathBuf {
+/// A scratch folder that is removed (with everything in it) when dropped, so a
+/// test leaves nothing behind whether it passes or panics. Keep the guard bound
+/// to a variable for as long as files in the folder are used.
+pub struct TestDir(PathBuf);
+
+impl TestDir {
+    /// The folder's path.
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Deref for TestDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for TestDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TestDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A new empty folder, unique to this process and call; `tag` names the test
+/// file. The folder is removed when the returned guard is dropped.
+pub fn temp_dir(tag: &str) -> TestDir {
     let n = COUNTER.fetch_add(1, Ordering::SeqCst);
     let dir = std::env::temp_dir().join(format!("pbrt-rs-{tag}-{}-{}", std::process::id(), n));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    TestDir(dir)
 }
 
 pub fn s(p: &Path) -> &str {

@@ -47,7 +47,6 @@ pub fn try_render_text(text: &str, s: &Settings) -> Result<Image, String> {
     let stats = RenderStats::default();
     pool.install(|| render(&created, &AtomicBool::new(false), &stats))?;
     let img = pbrt::image::io::read(&out).map_err(|e| e.to_string())?.image;
-    let _ = std::fs::remove_dir_all(&dir);
     Ok(img)
 }
 
