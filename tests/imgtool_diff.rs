@@ -92,6 +92,17 @@ fn expected(a: &Image, r: &Image, names: &[&str], region: [i32; 4], term: impl F
         / names.len() as f64
 }
 
+/// `a` and `r` written as `a.exr` and `r.exr` in `dir`.
+fn write_pair(dir: &Path, a: &Image, r: &Image) -> (PathBuf, PathBuf) {
+    let (fa, fr) = (dir.join("a.exr"), dir.join("r.exr"));
+    write_plain(&fa, a);
+    write_plain(&fr, r);
+    (fa, fr)
+}
+
+/// The metrics with their per-value terms.
+const METRICS: [(&str, fn(f64, f64) -> f64); 3] = [("MAE", mae), ("MSE", mse), ("MRSE", mrse)];
+
 fn mae(a: f64, r: f64) -> f64 {
     (a - r).abs()
 }
@@ -109,10 +120,8 @@ fn mrse(a: f64, r: f64) -> f64 {
 fn diff_metrics_match_closed_forms() {
     let dir = temp_dir();
     let (a, r) = pair(5, 4);
-    let (fa, fr) = (dir.join("a.exr"), dir.join("r.exr"));
-    write_plain(&fa, &a);
-    write_plain(&fr, &r);
-    for (metric, term) in [("MAE", mae as fn(f64, f64) -> f64), ("MSE", mse), ("MRSE", mrse)] {
+    let (fa, fr) = write_pair(&dir, &a, &r);
+    for (metric, term) in METRICS {
         let o = run(&["diff", "--metric", metric, "--reference", s(&fr), s(&fa)]);
         assert_eq!(o.code, 1, "{metric}: {}", o.err);
         let lines: Vec<&str> = o.out.lines().collect();
@@ -239,9 +248,7 @@ fn infinities_are_replaced_by_zero_with_a_warning() {
     let c = a.get_channel_desc(&["G"]).unwrap().offset[0];
     a.set_channel([1, 1], c, f32::INFINITY);
     a.set_channel([2, 0], c, f32::NEG_INFINITY);
-    let (fa, fr) = (dir.join("a.exr"), dir.join("r.exr"));
-    write_plain(&fa, &a);
-    write_plain(&fr, &r);
+    let (fa, fr) = write_pair(&dir, &a, &r);
     let o = run(&["diff", "--metric", "MAE", "--reference", s(&fr), s(&fa)]);
     assert_eq!(o.code, 1);
     assert_eq!(o.err, format!("Warning: {}: clamped 2 infinite pixel values.\n", s(&fa)));
@@ -273,10 +280,8 @@ fn infinities_anywhere_in_a_line_are_replaced_by_zero() {
     put(&mut r, &spots_r[2..], f32::INFINITY);
     put(&mut za, &spots_a, 0.0);
     put(&mut zr, &spots_r, 0.0);
-    let (fa, fr) = (dir.join("a.exr"), dir.join("r.exr"));
-    write_plain(&fa, &a);
-    write_plain(&fr, &r);
-    for (metric, term) in [("MAE", mae as fn(f64, f64) -> f64), ("MSE", mse), ("MRSE", mrse)] {
+    let (fa, fr) = write_pair(&dir, &a, &r);
+    for (metric, term) in METRICS {
         let o = run(&["diff", "--metric", metric, "--reference", s(&fr), s(&fa)]);
         assert_eq!(o.code, 1, "{metric}: {}", o.err);
         assert_eq!(
@@ -300,9 +305,7 @@ fn infinities_anywhere_in_a_line_are_replaced_by_zero() {
 fn crop_and_channel_selection() {
     let dir = temp_dir();
     let (a, r) = pair(6, 5);
-    let (fa, fr) = (dir.join("a.exr"), dir.join("r.exr"));
-    write_plain(&fa, &a);
-    write_plain(&fr, &r);
+    let (fa, fr) = write_pair(&dir, &a, &r);
     // Negative x1 / y1 are widths: 1,-3,2,-2 is x in [1, 4), y in [2, 4).
     let o = run(&["diff", "--crop", "1,-3,2,-2", "--reference", s(&fr), s(&fa)]);
     let want = expected(&a, &r, RGB, [1, 4, 2, 4], mse);
@@ -358,9 +361,7 @@ fn idiff_pair(dir: &Path) -> (PathBuf, PathBuf) {
             _ => 0.0,
         }
     });
-    let (fa, fr) = (dir.join("a.exr"), dir.join("r.exr"));
-    write_plain(&fa, &a);
-    write_plain(&fr, &r);
+    let (fa, fr) = write_pair(&dir, &a, &r);
     (fa, fr)
 }
 
@@ -421,9 +422,7 @@ fn idiff_counts_nan_differences_as_failing() {
     let r = float_image(4, 4, RGB, |_, _, _| 0.25);
     // (Built directly: `set_channel` stores NaN as 0, as pbrt-v4 does.)
     let a = float_image(4, 4, RGB, |x, y, c| if (x, y, c) == (3, 2, 1) { f32::NAN } else { 0.25 });
-    let (fa, fr) = (dir.join("a.exr"), dir.join("r.exr"));
-    write_plain(&fa, &a);
-    write_plain(&fr, &r);
+    let (fa, fr) = write_pair(&dir, &a, &r);
     let o = run(&["diff", "--fail", "0.5", "--warn", "0.5", "--reference", s(&fr), s(&fa)]);
     assert_eq!(o.code, 2, "{}", o.out);
     assert!(o.out.contains("\t1 pixels (6.25%) over 0.5\n"), "{}", o.out);
