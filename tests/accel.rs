@@ -338,8 +338,8 @@ fn check_structure(bvh: &Bvh, bounds: &[Bounds3f]) {
     for (i, n) in nodes.iter().enumerate() {
         let b = n.bounds();
         if n.is_leaf() {
-            for slot in n.offset as usize..(n.offset + n.count as u32) as usize {
-                let p = order[slot] as usize;
+            for &p in &order[n.offset as usize..(n.offset + n.count as u32) as usize] {
+                let p = p as usize;
                 seen[p] += 1;
                 let u = b.union(&bounds[p]);
                 assert_eq!(u, b, "leaf {i} does not hold primitive {p}");

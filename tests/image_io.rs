@@ -7,6 +7,8 @@
 //! rounding, RGBE precision) or from files written by independent encoders
 //! (the `image`, `exr` and `qoi` crates used directly), never from our own
 //! output.
+// Metadata fixtures read better set field by field.
+#![allow(clippy::field_reassign_with_default)]
 
 mod common;
 

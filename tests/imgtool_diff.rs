@@ -101,7 +101,8 @@ fn write_pair(dir: &Path, a: &Image, r: &Image) -> (PathBuf, PathBuf) {
 }
 
 /// The metrics with their per-value terms.
-const METRICS: [(&str, fn(f64, f64) -> f64); 3] = [("MAE", mae), ("MSE", mse), ("MRSE", mrse)];
+type Term = fn(f64, f64) -> f64;
+const METRICS: [(&str, Term); 3] = [("MAE", mae), ("MSE", mse), ("MRSE", mrse)];
 
 fn mae(a: f64, r: f64) -> f64 {
     (a - r).abs()
@@ -361,8 +362,7 @@ fn idiff_pair(dir: &Path) -> (PathBuf, PathBuf) {
             _ => 0.0,
         }
     });
-    let (fa, fr) = write_pair(&dir, &a, &r);
-    (fa, fr)
+    write_pair(dir, &a, &r)
 }
 
 #[test]

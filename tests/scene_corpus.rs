@@ -24,7 +24,7 @@ fn corpus() -> Vec<PathBuf> {
         let Ok(rd) = std::fs::read_dir(root.join(dir)) else { continue };
         let mut v: Vec<PathBuf> = rd
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().map_or(false, |e| e == "pbrt"))
+            .filter(|p| p.extension().is_some_and(|e| e == "pbrt"))
             .collect();
         v.sort();
         files.extend(v);

@@ -481,10 +481,10 @@ impl Buckets {
     fn split_costs(&self) -> [f32; N_BUCKETS - 1] {
         let mut costs = [0.0f32; N_BUCKETS - 1];
         let (mut n, mut b) = (0u32, Bounds3f::EMPTY);
-        for i in 0..N_BUCKETS - 1 {
-            b = b.union(&self.bounds[i]);
-            n += self.count[i];
-            costs[i] += n as f32 * b.surface_area();
+        for ((cost, bounds), count) in costs.iter_mut().zip(&self.bounds).zip(&self.count) {
+            b = b.union(bounds);
+            n += count;
+            *cost += n as f32 * b.surface_area();
         }
         let (mut n, mut b) = (0u32, Bounds3f::EMPTY);
         for i in (1..N_BUCKETS).rev() {
@@ -533,6 +533,8 @@ impl Builder {
         let dim = cb.max_dimension();
         // Halves a set pbrt-v4 would keep as one leaf when it is too big.
         let leaf_or_halve = || if n > MAX_LEAF_PRIMS { Decision::Split { axis: dim, mid: n / 2 } } else { Decision::Leaf };
+        // Negated so that a NaN area or extent also makes a leaf.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if n == 1 || !(bounds.surface_area() > 0.0) || !(cb.max[dim] > cb.min[dim]) {
             return (bounds, leaf_or_halve());
         }
@@ -732,6 +734,8 @@ impl Builder {
         let cb = ids.iter().fold(Bounds3f::EMPTY, |b, &i| b.union_point(bounds[i].centroid()));
         let dim = cb.max_dimension();
         let (lo, hi) = (cb.min[dim], cb.max[dim]);
+        // Negated so that a NaN extent also halves by count.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         let mid = if !(hi > lo) || depth >= FORCE_EQUAL_DEPTH {
             ids.len() / 2
         } else {

@@ -102,40 +102,6 @@ pub fn read_bytes(path: &Path) -> io::Result<FileBytes> {
     Ok(FileBytes::Read(bytes))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn atomic_write_replaces_and_cleans_up() {
-        let dir = std::env::temp_dir().join(format!("pbrt-rs-file-test-{}", std::process::id()));
-        fs::create_dir_all(&dir).unwrap();
-        let target = dir.join("out.txt");
-        fs::write(&target, b"good").unwrap();
-        let err = write_atomically(&target, |w| {
-            w.write_all(b"partial")?;
-            Err(io::Error::new(io::ErrorKind::Other, "boom"))
-        });
-        assert!(err.is_err());
-        assert_eq!(fs::read(&target).unwrap(), b"good");
-        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1, "temporary file left behind");
-        write_atomically(&target, |w| w.write_all(b"new")).unwrap();
-        assert_eq!(fs::read(&target).unwrap(), b"new");
-        fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn resolve_prefers_existing_joined_path() {
-        let dir = std::env::temp_dir().join(format!("pbrt-rs-resolve-{}", std::process::id()));
-        fs::create_dir_all(&dir).unwrap();
-        fs::write(dir.join("a.txt"), b"x").unwrap();
-        assert_eq!(resolve_filename(Some(&dir), "a.txt"), dir.join("a.txt"));
-        assert_eq!(resolve_filename(Some(&dir), "missing.txt"), PathBuf::from("missing.txt"));
-        assert_eq!(resolve_filename(Some(&dir), "/abs/x"), PathBuf::from("/abs/x"));
-        fs::remove_dir_all(&dir).unwrap();
-    }
-}
-
 /// The regular files in `prefix`'s folder whose names start with its file
 /// name part, as `folder/name` (just `name` for a prefix without a folder),
 /// sorted (pbrt-v4 `MatchingFilenames` in
@@ -170,3 +136,36 @@ pub fn matching_filenames(prefix: &str) -> Result<Vec<String>, String> {
     Ok(names)
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_replaces_and_cleans_up() {
+        let dir = std::env::temp_dir().join(format!("pbrt-rs-file-test-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("out.txt");
+        fs::write(&target, b"good").unwrap();
+        let err = write_atomically(&target, |w| {
+            w.write_all(b"partial")?;
+            Err(io::Error::other("boom"))
+        });
+        assert!(err.is_err());
+        assert_eq!(fs::read(&target).unwrap(), b"good");
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1, "temporary file left behind");
+        write_atomically(&target, |w| w.write_all(b"new")).unwrap();
+        assert_eq!(fs::read(&target).unwrap(), b"new");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn resolve_prefers_existing_joined_path() {
+        let dir = std::env::temp_dir().join(format!("pbrt-rs-resolve-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        fs::write(dir.join("a.txt"), b"x").unwrap();
+        assert_eq!(resolve_filename(Some(&dir), "a.txt"), dir.join("a.txt"));
+        assert_eq!(resolve_filename(Some(&dir), "missing.txt"), PathBuf::from("missing.txt"));
+        assert_eq!(resolve_filename(Some(&dir), "/abs/x"), PathBuf::from("/abs/x"));
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -95,9 +95,7 @@ fn standard_text_fields(a: &LayerAttributes) -> [(&'static str, &Option<Text>); 
 }
 
 fn is_reserved(name: &str) -> bool {
-    exr::meta::header::standard_names::ALL
-        .iter()
-        .any(|n| *n == name.as_bytes())
+    exr::meta::header::standard_names::ALL.contains(&name.as_bytes())
 }
 
 fn exr_error(name: &str, e: exr::error::Error) -> ImageError {

@@ -329,6 +329,8 @@ pub(crate) fn quantize_to_u256(image: &Image) -> (Vec<u8>, usize) {
                 for x in 0..w {
                     for c in 0..nc {
                         let v = buf[x * nc + c];
+                        // Not `!(0.0..=1.0).contains(&v)`: NaN is not counted.
+                        #[allow(clippy::manual_range_contains)]
                         if v < 0.0 || v > 1.0 {
                             n += 1;
                         }

@@ -19,12 +19,16 @@
 //! 7. `--despike v`: pixels whose channel average is at least v become the
 //!    median (by average) of their 3×3 neighbourhood; prints
 //!    `<file>: despiked N pixels`;
-//! 8. `--scale`, 9. `--gamma` (`max(0, v)^γ`), 10. `--tonemap` (Reinhard:
-//!    `(1 + L/maxY²)/(1 + L)` with L the channel average),
-//!    11. `--preservecolors` (divide by the largest channel when it exceeds
-//!    1), 12. `--aces-filmic` (Narkowicz's fit, clamped to [0, 1]);
+//! 8. `--scale`;
+//! 9. `--gamma` (`max(0, v)^γ`);
+//! 10. `--tonemap` (Reinhard: `(1 + L/maxY²)/(1 + L)` with L the channel
+//!     average);
+//! 11. `--preservecolors` (divide by the largest channel when it exceeds 1);
+//! 12. `--aces-filmic` (Narkowicz's fit, clamped to [0, 1]);
 //! 13. `--repeatpix n` (nearest-neighbour enlargement; metadata bounds
-//!    scaled), 14. `--flipy`, 15. `--fp16`.
+//!     scaled);
+//! 14. `--flipy`;
+//! 15. `--fp16`.
 //!
 //! The output metadata keeps the colour space, camera-from-world and
 //! NDC-from-world matrices, pixel bounds and full resolution.

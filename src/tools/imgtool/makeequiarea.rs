@@ -330,6 +330,6 @@ mod tests {
             mean += x / n as f32;
         }
         assert!(mean.abs() < 1e-3);
-        assert_eq!(a.sample(0.5).abs() < 1e-3, true);
+        assert!(a.sample(0.5).abs() < 1e-3);
     }
 }
