@@ -665,6 +665,41 @@ fn zsobol_valid_indices() {
     }
 }
 
+/// The zsobol per-pixel digit cache gives the index the digit-by-digit formula gives
+/// (which `values_match_pbrt_v4_bit_for_bit` ties to pbrt-v4's values through the
+/// cache): pixels visited in an order that returns to earlier ones, even and odd
+/// powers of 2, dimensions inside and beyond the cached range, and sample numbers past
+/// the pixel's count (which spill into the pixel bits).
+#[test]
+fn zsobol_pixel_digit_cache_changes_no_index() {
+    let mut rep = Reporter::silent();
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move |n: u64| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state % n
+    };
+    for log in [0, 1, 2, 3, 5, 6, 9] {
+        let spp = 1i32 << log;
+        let mut s = ZSobolSampler::new(spp, [300, 200], RandomizeStrategy::FastOwen, 0, &mut rep);
+        for _ in 0..4000 {
+            let p = [next(300) as i32, next(200) as i32];
+            let index = if next(8) == 0 { spp + next(3 * spp as u64 + 1) as i32 } else { next(spp as u64) as i32 };
+            let dim = [0, 1, 2, 5, 30, 62, 63, 64, 65, 200][next(10) as usize];
+            // Several samples of the pixel in a row, as the renderer takes them.
+            for k in 0..1 + next(3) as i32 {
+                s.start_pixel_sample(p, (index + k) % (4 * spp), dim);
+                for _ in 0..3 {
+                    let want = s.sample_index_uncached();
+                    assert_eq!(s.sample_index(), want, "spp {spp}, pixel {p:?}, index {index}, dim {dim}");
+                    s.get_2d();
+                }
+            }
+        }
+    }
+}
+
 /// Stratified: in every dimension a pixel's samples take each stratum once.
 #[test]
 fn stratified_strata_hold_one_sample_each() {

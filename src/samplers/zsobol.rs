@@ -32,6 +32,27 @@ pub struct ZSobolSampler {
     n_base4_digits: i32,
     morton_index: u64,
     dimension: i32,
+    /// The permuted digits that come from the pixel alone, per dimension
+    /// below [`CACHED_DIMENSIONS`], for the pixel of the current sample.
+    pixel_digits: PixelDigits,
+}
+
+/// Dimensions whose pixel digits [`PixelDigits`] keeps.
+const CACHED_DIMENSIONS: usize = 64;
+
+/// A digit of the sample index whose bits and higher bits all lie above the
+/// sample-number bits depends only on the pixel and the dimension, so it is
+/// the same for every sample of a pixel; the renderer takes a pixel's
+/// samples one after another, so those digits (7 of 10 at 128² and 64 spp)
+/// are permuted once per pixel and dimension instead of once per sample.
+/// The cache changes no result: `sample_index` ORs the same bits.
+#[derive(Clone, Debug)]
+struct PixelDigits {
+    /// The pixel (`morton_index >> log2 spp`) the entries belong to.
+    pixel: u64,
+    /// Bit d: `bits[d]` holds dimension d's pixel digits.
+    valid: u64,
+    bits: [u64; CACHED_DIMENSIONS],
 }
 
 impl ZSobolSampler {
@@ -53,6 +74,7 @@ impl ZSobolSampler {
             n_base4_digits: log2_int(res) + log4_spp,
             morton_index: 0,
             dimension: 0,
+            pixel_digits: PixelDigits { pixel: 0, valid: 0, bits: [0; CACHED_DIMENSIONS] },
         }
     }
 
@@ -90,39 +112,92 @@ impl ZSobolSampler {
         self.morton_index = (encode_morton2(p[0] as u32, p[1] as u32)
             << self.log2_samples_per_pixel)
             | index as i64 as u64;
+        let pixel = self.morton_index >> self.log2_samples_per_pixel;
+        if pixel != self.pixel_digits.pixel {
+            self.pixel_digits.pixel = pixel;
+            self.pixel_digits.valid = 0;
+        }
     }
 
     /// The global Sobol' index of the current sample in the current
-    /// dimension (pbrt-v4 `GetSampleIndex`).
+    /// dimension (pbrt-v4 `GetSampleIndex`), with the digits that depend on
+    /// the pixel alone from [`PixelDigits`].
     #[inline]
-    pub fn sample_index(&self) -> u64 {
+    pub fn sample_index(&mut self) -> u64 {
+        // The digits at or above bit `log2 spp` come from the pixel alone
+        // (their higher digits too); a sample index in [0, spp) does not
+        // reach them.
+        let split = self.first_pixel_digit();
+        let d = self.dimension;
+        let pixel_bits = if (0..CACHED_DIMENSIONS as i32).contains(&d) {
+            let bit = 1u64 << d;
+            if self.pixel_digits.valid & bit == 0 {
+                self.pixel_digits.bits[d as usize] = self.permuted_digits(split, self.n_base4_digits);
+                self.pixel_digits.valid |= bit;
+            }
+            self.pixel_digits.bits[d as usize]
+        } else {
+            self.permuted_digits(split, self.n_base4_digits)
+        };
+        pixel_bits | self.sample_digits(split)
+    }
+
+    /// The sample index computed digit by digit with no cache (pbrt-v4
+    /// `GetSampleIndex` as written), for tests of the cache.
+    pub fn sample_index_uncached(&self) -> u64 {
+        let split = self.first_pixel_digit();
+        self.permuted_digits(split, self.n_base4_digits) | self.sample_digits(split)
+    }
+
+    /// Whether the sample count is an odd power of 2: then the lowest bit
+    /// is a base-2 digit of its own.
+    #[inline]
+    fn odd_power(&self) -> bool {
+        self.log2_samples_per_pixel & 1 != 0
+    }
+
+    /// The bit where base-4 digit `i` starts.
+    #[inline]
+    fn digit_shift(&self, i: i32) -> i32 {
+        2 * i - self.odd_power() as i32
+    }
+
+    /// The lowest base-4 digit whose bits lie at or above `log2 spp`.
+    #[inline]
+    fn first_pixel_digit(&self) -> i32 {
+        // digit_shift(i) >= log2 spp  <=>  2i >= log2 spp + odd.
+        (self.log2_samples_per_pixel + self.odd_power() as i32 + 1) / 2
+    }
+
+    /// Digits `lo..hi` of the sample index (each permuted by one of the 24
+    /// permutations of four, chosen by hashing the digits above it with the
+    /// dimension), ORed together in place.
+    #[inline]
+    fn permuted_digits(&self, lo: i32, hi: i32) -> u64 {
         let salt = 0x55555555u32.wrapping_mul(self.dimension as u32) as u64;
-        let mut sample_index = 0u64;
-        let pow2_samples = self.log2_samples_per_pixel & 1 != 0;
-        let last_digit = if pow2_samples { 1 } else { 0 };
-        let mut i = self.n_base4_digits - 1;
-        while i >= last_digit {
-            let digit_shift = 2 * i - if pow2_samples { 1 } else { 0 };
-            let digit = (self
-                .morton_index
-                .checked_shr(digit_shift as u32)
-                .unwrap_or(0)
-                & 3) as usize;
-            let higher_digits = self
-                .morton_index
-                .checked_shr(digit_shift as u32 + 2)
-                .unwrap_or(0);
+        let mut bits = 0u64;
+        for i in lo.max(self.odd_power() as i32)..hi {
+            let shift = self.digit_shift(i) as u32;
+            let below = self.morton_index.checked_shr(shift).unwrap_or(0);
+            let digit = (below & 3) as usize;
+            let higher_digits = below >> 2;
             let p = ((mix_bits(higher_digits ^ salt) >> 24) % 24) as usize;
-            sample_index |= (PERMUTATIONS_4[p][digit] as u64)
-                .checked_shl(digit_shift as u32)
-                .unwrap_or(0);
-            i -= 1;
+            bits |= (PERMUTATIONS_4[p][digit] as u64).checked_shl(shift).unwrap_or(0);
         }
-        if pow2_samples {
+        bits
+    }
+
+    /// The digits below `split` (those that involve the sample number),
+    /// with the odd power's lowest bit.
+    #[inline]
+    fn sample_digits(&self, split: i32) -> u64 {
+        let mut bits = self.permuted_digits(0, split.min(self.n_base4_digits));
+        if self.odd_power() {
+            let salt = 0x55555555u32.wrapping_mul(self.dimension as u32) as u64;
             let digit = self.morton_index & 1;
-            sample_index |= digit ^ (mix_bits((self.morton_index >> 1) ^ salt) & 1);
+            bits |= digit ^ (mix_bits((self.morton_index >> 1) ^ salt) & 1);
         }
-        sample_index
+        bits
     }
 
     #[inline]
