@@ -100,6 +100,29 @@ pub fn light_interaction(p: Vec3, mi: Option<MediumInterface>) -> Interaction {
     }
 }
 
+/// The incident radiance at `ctx` from a light at a single point, the origin
+/// of light space (the point, spot, goniometric and projection lights):
+/// the radiant intensity toward the receiver, `intensity(w)` with `w` the
+/// light-space direction from the light to it (not normalised), over the
+/// squared distance, with pdf 1. With `skip_zero`, no sample where that is
+/// zero (pbrt-v4's spot and projection lights; its point and goniometric
+/// lights return it).
+pub fn point_source_li(
+    render_from_light: &crate::util::transform::Transform,
+    medium_interface: MediumInterface,
+    ctx: &super::LightSampleContext,
+    skip_zero: bool,
+    intensity: impl FnOnce(Vec3) -> crate::spectrum::SampledSpectrum,
+) -> Option<super::LightLiSample> {
+    let p = render_from_light.apply_point(Vec3::ZERO);
+    let wi = (p - ctx.p()).normalize();
+    let l = intensity(render_from_light.apply_inverse_vector(-wi)) / p.distance_squared(ctx.p());
+    if skip_zero && !l.is_nonzero() {
+        return None;
+    }
+    Some(super::LightLiSample { l, wi, pdf: 1.0, p_light: light_interaction(p, Some(medium_interface)) })
+}
+
 /// Reads an image a light uses and applies pbrt-v4's checks (no infinite
 /// or NaN pixels); errors name the file and are placed at `loc`.
 pub fn read_light_image(path: &Path, loc: Option<&FileLoc>) -> Result<ImageAndMetadata> {

@@ -19,8 +19,8 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
-use super::common::{
-    dense, light_interaction, photometric, read_light_image, spectrum_or_illuminant,
+use super::common::{point_source_li, 
+    dense, photometric, read_light_image, spectrum_or_illuminant,
 };
 use super::{LightBounds, LightLeSample, LightLiSample, LightSampleContext};
 use crate::geometry::{Bounds3f, MediumInterface, MediumRef, Ray};
@@ -139,15 +139,8 @@ impl GoniometricLight {
         lambda: &SampledWavelengths,
         _allow_incomplete_pdf: bool,
     ) -> Option<LightLiSample> {
-        let p = self.position();
-        let wi = (p - ctx.p()).normalize();
-        let l = self.intensity(self.render_from_light.apply_inverse_vector(-wi), lambda)
-            / p.distance_squared(ctx.p());
-        Some(LightLiSample {
-            l,
-            wi,
-            pdf: 1.0,
-            p_light: light_interaction(p, Some(self.medium_interface)),
+        point_source_li(&self.render_from_light, self.medium_interface, ctx, false, |w| {
+            self.intensity(w, lambda)
         })
     }
 

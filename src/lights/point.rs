@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
-use super::common::{dense, light_interaction, photometric, spectrum_or_illuminant};
+use super::common::{point_source_li, dense, photometric, spectrum_or_illuminant};
 use super::{LightBounds, LightLeSample, LightLiSample, LightSampleContext};
 use crate::geometry::{Bounds3f, MediumInterface, MediumRef, Ray};
 use crate::scene::paramdict::ParameterDictionary;
@@ -81,14 +81,8 @@ impl PointLight {
         lambda: &SampledWavelengths,
         _allow_incomplete_pdf: bool,
     ) -> Option<LightLiSample> {
-        let p = self.position();
-        let wi = (p - ctx.p()).normalize();
-        let li = self.scale * self.i.sample(lambda) / p.distance_squared(ctx.p());
-        Some(LightLiSample {
-            l: li,
-            wi,
-            pdf: 1.0,
-            p_light: light_interaction(p, Some(self.medium_interface)),
+        point_source_li(&self.render_from_light, self.medium_interface, ctx, false, |_| {
+            self.scale * self.i.sample(lambda)
         })
     }
 

@@ -19,7 +19,7 @@ use std::path::Path;
 
 use glam::{Vec2, Vec3};
 
-use super::common::{light_interaction, read_light_image, select_rgb, RgbIlluminant};
+use super::common::{point_source_li, read_light_image, select_rgb, RgbIlluminant};
 use super::{LightBounds, LightLeSample, LightLiSample, LightSampleContext};
 use crate::color::RgbColorSpace;
 use crate::geometry::{Bounds3f, MediumInterface, MediumRef, Ray};
@@ -246,18 +246,8 @@ impl ProjectionLight {
         lambda: &SampledWavelengths,
         _allow_incomplete_pdf: bool,
     ) -> Option<LightLiSample> {
-        let p = self.position();
-        let wi = (p - ctx.p()).normalize();
-        let wl = self.render_from_light.apply_inverse_vector(-wi);
-        let li = self.intensity(wl, lambda) / p.distance_squared(ctx.p());
-        if !li.is_nonzero() {
-            return None;
-        }
-        Some(LightLiSample {
-            l: li,
-            wi,
-            pdf: 1.0,
-            p_light: light_interaction(p, Some(self.medium_interface)),
+        point_source_li(&self.render_from_light, self.medium_interface, ctx, true, |w| {
+            self.intensity(w, lambda)
         })
     }
 

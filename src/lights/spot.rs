@@ -18,8 +18,8 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
-use super::common::{
-    dense, frame_transform, light_interaction, photometric, sample_smooth_step, smooth_step,
+use super::common::{point_source_li, 
+    dense, frame_transform, photometric, sample_smooth_step, smooth_step,
     smooth_step_pdf, spectrum_or_illuminant,
 };
 use super::{LightBounds, LightLeSample, LightLiSample, LightSampleContext};
@@ -134,18 +134,8 @@ impl SpotLight {
         lambda: &SampledWavelengths,
         _allow_incomplete_pdf: bool,
     ) -> Option<LightLiSample> {
-        let p = self.position();
-        let wi = (p - ctx.p()).normalize();
-        let w_light = self.render_from_light.apply_inverse_vector(-wi).normalize();
-        let li = self.intensity(w_light, lambda) / p.distance_squared(ctx.p());
-        if !li.is_nonzero() {
-            return None;
-        }
-        Some(LightLiSample {
-            l: li,
-            wi,
-            pdf: 1.0,
-            p_light: light_interaction(p, Some(self.medium_interface)),
+        point_source_li(&self.render_from_light, self.medium_interface, ctx, true, |w| {
+            self.intensity(w.normalize(), lambda)
         })
     }
 
