@@ -124,6 +124,28 @@ impl Metric {
             Metric::Flip => "FLIP",
         }
     }
+
+    /// The per-value error of `u` against the reference `v` (FLIP's pass
+    /// reports the MSE terms alongside), as pbrt-v4 computes it in double.
+    #[inline]
+    pub fn term(self, u: f64, v: f64) -> f64 {
+        match self {
+            Metric::Mae => (u - v).abs(),
+            Metric::Mse | Metric::Flip => (u - v) * (u - v),
+            Metric::Mrse => (u - v) * (u - v) / ((v + 0.01) * (v + 0.01)),
+        }
+    }
+
+    /// [`term`](Self::term) for four values at once.
+    #[inline]
+    fn term4(self, u: glam::DVec4, v: glam::DVec4) -> glam::DVec4 {
+        let d = u - v;
+        match self {
+            Metric::Mae => d.abs(),
+            Metric::Mse | Metric::Flip => d * d,
+            Metric::Mrse => d * d / ((v + 0.01) * (v + 0.01)),
+        }
+    }
 }
 
 /// idiff's thresholds (OpenImageIO `idiff` defaults).
@@ -299,18 +321,9 @@ struct PlaneSums {
 /// the loop vectorises (a single f64 sum is a chain of dependent adds).
 fn plane_kernel(a: &[f32], b: &[f32], metric: Metric) -> PlaneSums {
     use glam::{DVec4, Vec4};
-    let term = |u: f64, v: f64| match metric {
-        Metric::Mae => (u - v).abs(),
-        Metric::Mse | Metric::Flip => (u - v) * (u - v),
-        Metric::Mrse => (u - v) * (u - v) / ((v + 0.01) * (v + 0.01)),
-    };
+    let term = |u: f64, v: f64| metric.term(u, v);
     let term4 = |u: DVec4, v: DVec4| {
-        let d = u - v;
-        let e = match metric {
-            Metric::Mae => d.abs(),
-            Metric::Mse | Metric::Flip => d * d,
-            Metric::Mrse => d * d / ((v + 0.01) * (v + 0.01)),
-        };
+        let e = metric.term4(u, v);
         // Infinite terms (MRSE can give them for finite values) are
         // skipped; the terms are never negative.
         DVec4::select(e.cmpeq(DVec4::INFINITY), DVec4::ZERO, e)
@@ -375,10 +388,11 @@ fn chunk_dispatch(
         metric: Metric,
         t: Option<&Thresholds>,
     ) -> Partial {
+        // One instance per metric, so the term is a constant in each loop.
         match metric {
-            Metric::Mae => chunk_kernel::<N>(ca, cb, ce, t, |u, v| (u - v).abs()),
-            Metric::Mse | Metric::Flip => chunk_kernel::<N>(ca, cb, ce, t, |u, v| (u - v) * (u - v)),
-            Metric::Mrse => chunk_kernel::<N>(ca, cb, ce, t, |u, v| (u - v) * (u - v) / ((v + 0.01) * (v + 0.01))),
+            Metric::Mae => chunk_kernel::<N>(ca, cb, ce, t, |u, v| Metric::Mae.term(u, v)),
+            Metric::Mse | Metric::Flip => chunk_kernel::<N>(ca, cb, ce, t, |u, v| Metric::Mse.term(u, v)),
+            Metric::Mrse => chunk_kernel::<N>(ca, cb, ce, t, |u, v| Metric::Mrse.term(u, v)),
         }
     }
     match nc {
