@@ -52,7 +52,9 @@ struct PixelDigits {
     pixel: u64,
     /// Bit d: `bits[d]` holds dimension d's pixel digits.
     valid: u64,
-    bits: [u64; CACHED_DIMENSIONS],
+    /// Boxed, so the `Sampler` enum stays small (there is one sampler per
+    /// thread, and the box is read once per sample index).
+    bits: Box<[u64; CACHED_DIMENSIONS]>,
 }
 
 impl ZSobolSampler {
@@ -74,7 +76,7 @@ impl ZSobolSampler {
             n_base4_digits: log2_int(res) + log4_spp,
             morton_index: 0,
             dimension: 0,
-            pixel_digits: PixelDigits { pixel: 0, valid: 0, bits: [0; CACHED_DIMENSIONS] },
+            pixel_digits: PixelDigits { pixel: 0, valid: 0, bits: Box::new([0; CACHED_DIMENSIONS]) },
         }
     }
 
